@@ -1,0 +1,184 @@
+"""Generate numba kernels from the symbolic Lagrange-Euler derivation.
+
+Run ``python -m envs.creature.codegen`` (or ``make regen``) to rewrite ``_generated.py``; pass ``--check`` to
+only compare. A test asserts that regenerating reproduces the committed file byte for byte, so the kernels
+can never drift from the derivation. Each kernel handles one state and writes into a caller-owned output
+array; the batched wrappers in ``kernels.py`` loop over states.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+from .dh import DHTable
+from .symbolic import SymbolicDynamics, derive
+from .table import CREATURE_DH
+
+GENERATED = Path(__file__).with_name("_generated.py")
+
+
+class _Printer(PythonCodePrinter):
+    def __init__(self) -> None:
+        super().__init__({"fully_qualified_modules": True, "standard": "python3"})
+
+
+def _kernel(
+    name: str,
+    args: str,
+    doc: str,
+    outputs: Sequence[tuple[str, sp.Expr]],
+    sym: SymbolicDynamics,
+    scalar: bool = False,
+) -> str:
+    printer = _Printer()
+    exprs = [e for _, e in outputs]
+    subexprs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), order="canonical")
+    used = set().union(*(e.free_symbols for e in exprs)) if exprs else set()
+    lines = ["@numba.njit(cache=True)", f"def {name}({args}):", f'    """{doc}"""']
+    for k, s in enumerate(sym.q):
+        if s in used:
+            lines.append(f"    {s.name} = q[{k}]")
+    for k, s in enumerate(sym.qd):
+        if s in used:
+            lines.append(f"    {s.name} = qd[{k}]")
+    for k, s in enumerate(sym.params.values()):
+        if s in used:
+            lines.append(f"    {s.name} = p[{k}]")
+    for lhs, rhs in subexprs:
+        lines.append(f"    {lhs} = {printer.doprint(rhs)}")
+    if scalar:
+        lines.append(f"    return {printer.doprint(reduced[0])}")
+    else:
+        for (target, _), rhs in zip(outputs, reduced, strict=True):
+            lines.append(f"    {target} = {printer.doprint(sp.sympify(rhs))}")
+    return "\n".join(lines) + "\n"
+
+
+def _forward_dynamics_kernel(sym: SymbolicDynamics) -> str:
+    """Fused D, C qd + g and a straight-line LDL^T solve that skips D's structural zeros.
+
+    The symbolic D tells which entries are identically zero; the factorization below tracks fill-in at
+    generation time, so the generated solve does only the arithmetic this robot needs.
+    """
+    n = len(sym.q)
+    bias = sym.C * sp.Matrix(sym.qd) + sym.g
+    nz = {(i, j) for i in range(n) for j in range(n) if sym.D[i, j] != 0}
+    upper = [(i, j) for i in range(n) for j in range(i, n) if (i, j) in nz]
+    outputs = [(f"d{i}_{j}", sym.D[i, j]) for i, j in upper] + [(f"h{i}", bias[i]) for i in range(n)]
+    body = _kernel("_fd_terms", "q, qd, p", "", outputs, sym).splitlines()[3:]  # reuse cse + printing
+    lines = [
+        "@numba.njit(cache=True)",
+        "def forward_dynamics(q, qd, tau, p, arm, out):",
+        '    """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite."""',
+        *body,
+    ]
+    for i in range(n):
+        lines.append(f"    d{i}_{i} += arm[{i}]")
+    lower: set[tuple[int, int]] = set()  # structurally non-zero L[i, k], i > k
+    for j in range(n):
+        terms = "".join(f" - L{j}_{k} * L{j}_{k} * D{k}" for k in range(j) if (j, k) in lower)
+        lines.append(f"    D{j} = d{j}_{j}{terms}")
+        lines.append(f"    if not D{j} > {1e-12!r} * d{j}_{j}:")
+        lines.append("        return False")
+        lines.append(f"    r{j} = 1.0 / D{j}")
+        for i in range(j + 1, n):
+            ks = [k for k in range(j) if (i, k) in lower and (j, k) in lower]
+            if (i, j) not in nz and not ks:
+                continue
+            base = f"d{min(i, j)}_{max(i, j)}" if (i, j) in nz else "0.0"
+            terms = "".join(f" - L{i}_{k} * L{j}_{k} * D{k}" for k in ks)
+            lines.append(f"    L{i}_{j} = ({base}{terms}) * r{j}")
+            lower.add((i, j))
+    for i in range(n):
+        terms = "".join(f" - L{i}_{k} * y{k}" for k in range(i) if (i, k) in lower)
+        lines.append(f"    y{i} = tau[{i}] - h{i}{terms}")
+    for i in reversed(range(n)):
+        terms = "".join(f" - L{k}_{i} * x{k}" for k in range(i + 1, n) if (k, i) in lower)
+        lines.append(f"    x{i} = y{i} * r{i}{terms}")
+        lines.append(f"    out[{i}] = x{i}")
+    lines.append("    return True")
+    return "\n".join(lines) + "\n"
+
+
+def _matrix_outputs(M: sp.Matrix, target: str = "out") -> list[tuple[str, sp.Expr]]:
+    return [(f"{target}[{i}, {j}]", M[i, j]) for i in range(M.rows) for j in range(M.cols)]
+
+
+def _vector_outputs(v: sp.Matrix, target: str = "out") -> list[tuple[str, sp.Expr]]:
+    return [(f"{target}[{i}]", v[i]) for i in range(len(v))]
+
+
+def generate(table: DHTable = CREATURE_DH) -> str:
+    """Source text of the generated module for ``table``."""
+    sym = derive(table)
+    n = len(sym.q)
+    bias = sym.C * sp.Matrix(sym.qd) + sym.g
+    masses: list[tuple[str, sp.Expr]] = []
+    jac: list[tuple[str, sp.Expr]] = []
+    for b, (pos, J) in enumerate(zip(sym.mass_positions, sym.mass_jacobians, strict=True)):
+        masses += [(f"out[{b}, {i}]", pos[i]) for i in range(3)]
+        jac += [(f"out[{b}, {i}, {k}]", J[i, k]) for i in range(3) for k in range(n)]
+    header = f'''"""GENERATED FILE - do not edit by hand.
+
+Generated by ``python -m envs.creature.codegen`` (``make regen``) from the DH table CREATURE_DH in
+envs/creature/table.py, through the Lagrange-Euler derivation in envs/creature/symbolic.py, with sympy
+{sp.__version__}. tests/test_codegen.py fails when this file differs from a fresh regeneration.
+
+Coordinates q = ({", ".join(s.name for s in sym.q)}); parameters
+p = ({", ".join(sym.params)}). SI units.
+"""
+
+import math
+
+import numba
+
+N_DOF = {n}
+N_MASSES = {len(sym.mass_positions)}
+PARAMETERS = {tuple(sym.params)!r}
+COORDINATES = {tuple(s.name for s in sym.q)!r}
+
+'''
+    kernels = [
+        _kernel("fk", "q, p, out", "Tip pose ^0A_n, (4, 4).", _matrix_outputs(sym.tip), sym),
+        _kernel("tip_jacobian", "q, p, out", "Geometric tip Jacobian, rows (v; omega), (6, n).",
+                _matrix_outputs(sym.tip_jacobian), sym),
+        _kernel("mass_matrix", "q, p, out", "Rigid-body inertia matrix D(q), (n, n).",
+                _matrix_outputs(sym.D), sym),
+        _kernel("coriolis", "q, qd, p, out", "Christoffel Coriolis matrix C(q, qd), (n, n).",
+                _matrix_outputs(sym.C), sym),
+        _kernel("gravity", "q, p, out", "Gravity load g(q) = dP/dq, (n,).",
+                _vector_outputs(sym.g), sym),
+        _kernel("bias", "q, qd, p, out", "C(q, qd) qd + g(q), (n,).", _vector_outputs(bias), sym),
+        _forward_dynamics_kernel(sym),
+        _kernel("potential", "q, p", "Gravitational potential energy P(q), J.",
+                [("", sym.potential)], sym, scalar=True),
+        _kernel("mass_positions", "q, p, out", "World positions of the mass points, (n_masses, 3).",
+                masses, sym),
+        _kernel("mass_jacobians", "q, p, out",
+                "Translational Jacobians of the mass points, (n_masses, 3, n).", jac, sym),
+    ]
+    return header + "\n\n".join(kernels)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="only compare with the committed file")
+    args = ap.parse_args(argv)
+    text = generate()
+    if args.check:
+        same = GENERATED.exists() and GENERATED.read_text() == text
+        print("up to date" if same else f"{GENERATED} differs from a fresh regeneration")
+        return 0 if same else 1
+    GENERATED.write_text(text)
+    print(f"wrote {GENERATED}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
