@@ -26,6 +26,7 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_dynamics.py
+	$(PY) benchmarks/bench_vision.py
 
 regen: $(STAMP)
 	$(PY) -m envs.creature.codegen

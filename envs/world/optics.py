@@ -1,0 +1,282 @@
+"""Eyes, refraction at the water surface, projection and stereo triangulation.
+
+Refraction (exact): the ray from an insect P in air to an eye E under water crosses the surface z = 0 at
+S, in the vertical plane through E and P, with sin(theta_air) = n sin(theta_water) (Snell). With rho the
+horizontal distance E-P, h_w = -E_z, h_a = P_z and r the horizontal distance E-S, r solves
+
+    f(r) = (rho - r) / sqrt((rho - r)^2 + h_a^2) - n r / sqrt(r^2 + h_w^2) = 0,   0 <= r <= rho,
+
+f strictly decreasing; `surface_crossing` solves it by Newton's method to machine precision. The eye sees the
+insect along S - E: always inside Snell's window, the cone of half-angle asin(1/n) = 48.6 deg around the
+vertical through which all of the world above the water appears.
+
+Constant correction (assumption 7): in the paraxial limit the apparent point lies straight above the real
+one at n times its height, whatever the eye's depth. So triangulating the apparent rays and dividing the
+height above the surface by n undoes refraction with one constant; `refraction_correction_error` measures
+what that costs away from the axis.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from envs.creature.params import CreatureParams
+
+from .params import EyeParams, WorldParams
+
+
+def snell_window_half_angle(n: float) -> float:
+    """Half-angle (rad) of the cone under water through which the whole sky is seen."""
+    return math.asin(1.0 / n)
+
+
+def eye_positions(head: np.ndarray, eye: EyeParams) -> np.ndarray:
+    """World positions (..., 2, 3) of the (left, right) eyes for head positions (..., 3).
+
+    ``head`` is the origin of DH frame 4 (the first tongue joint): body centre + (0, 0, a4).
+    """
+    head = np.asarray(head, dtype=float)
+    half = 0.5 * eye.baseline
+    offsets = np.array([[0.0, -half, eye.eye_height], [0.0, half, eye.eye_height]])
+    return head[..., None, :] + offsets
+
+
+@numba.njit(cache=True)
+def surface_crossing(ex, ey, ez, px, py, pz, n):
+    """Horizontal distance r from the eye to where the refracted ray crosses z = 0, and rho.
+
+    Solved for s = sin(theta_water): g(s) = h_w s / sqrt(1 - s^2) + h_a n s / sqrt(1 - n^2 s^2) - rho = 0
+    is increasing and convex on [0, 1/n), so Newton started at an upper bound of the root converges
+    monotonically from the right (4 iterations typically, 10 at most in tests).
+    """
+    dx = px - ex
+    dy = py - ey
+    rho = math.sqrt(dx * dx + dy * dy)
+    hw = -ez
+    ha = pz
+    if rho == 0.0:
+        return 0.0, 0.0
+    # the root lies below both: the straight eye->point ray in water, and the straight ray in air
+    s = min(rho / math.sqrt(rho * rho + hw * hw), rho / (n * math.sqrt(rho * rho + ha * ha)))
+    for _ in range(60):
+        c2 = 1.0 - s * s
+        m2 = 1.0 - n * n * s * s
+        g = hw * s / math.sqrt(c2) + ha * n * s / math.sqrt(m2) - rho
+        gp = hw / (c2 * math.sqrt(c2)) + ha * n / (m2 * math.sqrt(m2))
+        ds = g / gp
+        s -= ds
+        if ds <= 1e-13 * s:  # quadratic convergence: the error is now ~1e-26, far below rounding
+            break
+    return hw * s / math.sqrt(1.0 - s * s), rho
+
+
+@numba.njit(cache=True)
+def apparent_ray(ex, ey, ez, px, py, pz, n, refract, out):
+    """Unit direction from the eye to where it sees P (out[0:3]) and the apparent distance (returned).
+
+    Refraction applies when the eye is under water and P above it; the apparent distance (for the blob
+    size) is the paraxial one: water path + n x air path.
+    """
+    if refract and ez < 0.0 and pz > 0.0:
+        r, rho = surface_crossing(ex, ey, ez, px, py, pz, n)
+        if rho > 0.0:
+            sx = ex + (px - ex) * (r / rho)
+            sy = ey + (py - ey) * (r / rho)
+        else:
+            sx = ex
+            sy = ey
+        wx, wy, wz = sx - ex, sy - ey, -ez
+        lw = math.sqrt(wx * wx + wy * wy + wz * wz)
+        ax, ay = px - sx, py - sy
+        la = math.sqrt(ax * ax + ay * ay + pz * pz)
+        out[0], out[1], out[2] = wx / lw, wy / lw, wz / lw
+        return lw + n * la
+    dx, dy, dz = px - ex, py - ey, pz - ez
+    d = math.sqrt(dx * dx + dy * dy + dz * dz)
+    out[0], out[1], out[2] = dx / d, dy / d, dz / d
+    return d
+
+
+@numba.njit(cache=True, parallel=True)
+def stereo_project(eyes, pts, alive, n, refract, f, c, uv, dist, front):
+    """Pixel coordinates (uL, vL, uR, vR) of every insect in both eyes (no noise).
+
+    eyes (B, 2, 3), pts (B, K, 3), alive (B, K) -> uv (B, K, 4) px, dist (B, K, 2) m, front (B, K).
+    Camera axes: x_c = world +y, y_c = world -x, z_c = world +z; u = c + f x_c / z_c.
+    """
+    for b in numba.prange(pts.shape[0]):
+        d = np.empty(3)
+        for k in range(pts.shape[1]):
+            front[b, k] = False
+            if not alive[b, k]:
+                for j in range(4):
+                    uv[b, k, j] = 0.0
+                dist[b, k, 0] = 0.0
+                dist[b, k, 1] = 0.0
+                continue
+            ok = True
+            for e in range(2):
+                dist[b, k, e] = apparent_ray(eyes[b, e, 0], eyes[b, e, 1], eyes[b, e, 2], pts[b, k, 0],
+                                             pts[b, k, 1], pts[b, k, 2], n, refract, d)
+                if d[2] > 1e-9:
+                    uv[b, k, 2 * e] = c + f * d[1] / d[2]
+                    uv[b, k, 2 * e + 1] = c - f * d[0] / d[2]
+                else:
+                    ok = False
+                    uv[b, k, 2 * e] = 0.0
+                    uv[b, k, 2 * e + 1] = 0.0
+            front[b, k] = ok
+
+
+def project(eyes: np.ndarray, points: np.ndarray, alive: np.ndarray, world: WorldParams,
+            eye: EyeParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Noise-free (uv (B,K,4), apparent distance (B,K,2), in_front (B,K)) at the eyes' resolution."""
+    eyes = np.ascontiguousarray(eyes, dtype=np.float64)
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    B, K = points.shape[:2]
+    if eyes.shape != (B, 2, 3) or points.shape != (B, K, 3):
+        raise ValueError(f"eyes must be (B, 2, 3) and points (B, K, 3), got {eyes.shape} and {points.shape}")
+    uv = np.empty((B, K, 4))
+    dist = np.empty((B, K, 2))
+    front = np.empty((B, K), dtype=np.bool_)
+    stereo_project(eyes, points, np.ascontiguousarray(alive, dtype=np.bool_), world.n_water,
+                   world.refraction, eye.focal_px(), 0.5 * eye.resolution, uv, dist, front)
+    return uv, dist, front
+
+
+@numba.njit(cache=True)
+def _trace(E, P, n, S, sin_w, sin_a):
+    for i in range(E.shape[0]):
+        r, rho = surface_crossing(E[i, 0], E[i, 1], E[i, 2], P[i, 0], P[i, 1], P[i, 2], n)
+        t = r / rho if rho > 0 else 0.0
+        S[i, 0] = E[i, 0] + (P[i, 0] - E[i, 0]) * t
+        S[i, 1] = E[i, 1] + (P[i, 1] - E[i, 1]) * t
+        S[i, 2] = 0.0
+        hw, ha = -E[i, 2], P[i, 2]
+        sin_w[i] = r / math.sqrt(r * r + hw * hw)
+        sin_a[i] = (rho - r) / math.sqrt((rho - r) ** 2 + ha * ha)
+
+
+def trace_refraction(eyes: np.ndarray, points: np.ndarray, n: float) -> tuple[np.ndarray, ...]:
+    """Surface crossing (..., 3), sin(theta_water) and sin(theta_air) of each eye-point ray."""
+    E = np.asarray(eyes, dtype=float)
+    P = np.asarray(points, dtype=float)
+    E, P = np.broadcast_arrays(E, P)
+    if E.shape[-1] != 3 or (E[..., 2] >= 0).any() or (P[..., 2] <= 0).any():
+        raise ValueError("eyes must be under water (z < 0) and points above it (z > 0), shape (..., 3)")
+    shape = E.shape[:-1]
+    E2, P2 = np.ascontiguousarray(E.reshape(-1, 3)), np.ascontiguousarray(P.reshape(-1, 3))
+    S = np.empty_like(E2)
+    sw, sa = np.empty(len(E2)), np.empty(len(E2))
+    _trace(E2, P2, float(n), S, sw, sa)
+    return S.reshape(*shape, 3), sw.reshape(shape), sa.reshape(shape)
+
+
+def pixel_rays(uv: np.ndarray, eye: EyeParams) -> np.ndarray:
+    """World unit directions (..., 2, 3) of the (left, right) pixels in uv (..., 4)."""
+    f, c = eye.focal_px(), 0.5 * eye.resolution
+    xc = (uv[..., 0::2] - c) / f
+    yc = (uv[..., 1::2] - c) / f
+    d = np.stack([-yc, xc, np.ones_like(xc)], axis=-1)
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def triangulate(uv: np.ndarray, eyes: np.ndarray, eye: EyeParams, correction: str | None = None,
+                n_water: float = 1.333) -> tuple[np.ndarray, np.ndarray]:
+    """World points (B, K, 3) from stereo pixels (B, K, 4), and valid (B, K).
+
+    ``correction``: None triangulates the apparent rays as straight lines (rectified disparity, depth
+    Z = f b / (uL - uR)); ``"constant"`` then divides the height above the surface by n (assumption 7's
+    constant correction, exact in the paraxial limit); ``"exact"`` refracts both pixel rays where they meet
+    the surface (the eyes' depth is known from proprioception) and intersects the rays in air. Invalid
+    points (disparity <= 0, or a ray outside Snell's window) come back as zeros with valid False.
+    """
+    if correction not in (None, "constant", "exact"):
+        raise ValueError(f"correction must be None, 'constant' or 'exact', got {correction!r}")
+    uv = np.asarray(uv, dtype=float)
+    eyes = np.asarray(eyes, dtype=float)
+    f, c = eye.focal_px(), 0.5 * eye.resolution
+    disparity = uv[..., 0] - uv[..., 2]
+    valid = disparity > 1e-9
+    if correction == "exact":
+        pts, ok = _triangulate_refracted(uv, eyes, eye, n_water)
+        valid &= ok
+    else:
+        Z = np.where(valid, f * eye.baseline / np.where(valid, disparity, 1.0), 0.0)
+        Xc = (uv[..., 0] - c) * Z / f
+        Yc = (0.5 * (uv[..., 1] + uv[..., 3]) - c) * Z / f
+        pts = eyes[:, None, 0, :] + np.stack([-Yc, Xc, Z], axis=-1)
+        if correction == "constant":
+            pts[..., 2] = np.where(pts[..., 2] > 0, pts[..., 2] / n_water, pts[..., 2])
+    return np.where(valid[..., None], pts, 0.0), valid
+
+
+def _triangulate_refracted(uv: np.ndarray, eyes: np.ndarray, eye: EyeParams, n: float
+                           ) -> tuple[np.ndarray, np.ndarray]:
+    d = pixel_rays(uv, eye)  # (B, K, 2, 3) in water
+    E = eyes[:, None, :, :]  # (B, 1, 2, 3)
+    t = -E[..., 2] / np.maximum(d[..., 2], 1e-12)
+    S = E + t[..., None] * d  # where each ray meets the surface
+    cos_i = d[..., 2]
+    sin2_t = n * n * (1.0 - cos_i * cos_i)
+    ok = (sin2_t < 1.0).all(axis=-1) & (E[..., 2] < 0).all(axis=-1)
+    cos_t = np.sqrt(np.clip(1.0 - sin2_t, 0.0, 1.0))
+    air = n * d
+    air[..., 2] += cos_t - n * cos_i  # Snell in vector form, normal +z, from water (n) into air (1)
+    # midpoint of the common perpendicular of the rays S_L + s a_L and S_R + r a_R
+    a, b = air[..., 0, :], air[..., 1, :]
+    w0 = S[..., 0, :] - S[..., 1, :]
+    aa, bb, ab = (a * a).sum(-1), (b * b).sum(-1), (a * b).sum(-1)
+    aw, bw = (a * w0).sum(-1), (b * w0).sum(-1)
+    den = aa * bb - ab * ab
+    ok &= den > 1e-15
+    den = np.where(ok, den, 1.0)
+    s = (ab * bw - bb * aw) / den
+    r = (aa * bw - ab * aw) / den
+    pts = 0.5 * (S[..., 0, :] + s[..., None] * a + S[..., 1, :] + r[..., None] * b)
+    return pts, ok
+
+
+def stereo_depth_sigma(depth: np.ndarray, eye: EyeParams, pixel_sigma: float) -> np.ndarray:
+    """First-order std of stereo depth Z: Z^2 sigma_disparity / (f b), sigma_disparity = sqrt(2) sigma."""
+    return np.asarray(depth) ** 2 * math.sqrt(2.0) * pixel_sigma / (eye.focal_px() * eye.baseline)
+
+
+def constant_correction_errors(world: WorldParams, eye: EyeParams,
+                               bins_deg: tuple[float, ...] = (0, 10, 20, 30, 40, 48.6),
+                               samples: int = 41) -> list[dict]:
+    """How far assumption 7's constant correction lands from the truth, by apparent off-axis angle.
+
+    A deterministic grid over the creature's depth band (eye depths), the insects' height band and
+    horizontal distances, seen noise-free through exact refraction, triangulated with ``"constant"``.
+    Returns one row per angle bin: the worst 3D error and the worst height error (m) in it.
+    """
+    body_lo, body_hi = world.body_depth
+    a4 = CreatureParams().a4
+    depths = np.linspace(body_lo, body_hi, 7) + a4 + eye.eye_height
+    heights = np.linspace(*world.insect_height, 5)
+    rho = np.linspace(0.0, world.arena_half_width, samples)
+    D, Hh, R = np.meshgrid(depths, heights, rho, indexing="ij")
+    D, Hh, R = D.ravel(), Hh.ravel(), R.ravel()
+    head = np.stack([np.zeros_like(D), np.zeros_like(D), D - eye.eye_height], axis=-1)
+    eyes = eye_positions(head, eye)
+    pts = np.stack([R, np.zeros_like(R), Hh], axis=-1)[:, None, :]
+    w = world.replace(refraction=True)
+    uv, _, front = project(eyes, pts, np.ones((len(D), 1), bool), w, eye)
+    est, valid = triangulate(uv, eyes, eye, "constant", w.n_water)
+    # apparent angle off the optical axis, from the left eye's pixel
+    d = pixel_rays(uv, eye)[:, 0, 0, :]
+    angle = np.degrees(np.arccos(np.clip(d[:, 2], -1, 1)))
+    err = np.linalg.norm(est[:, 0] - pts[:, 0], axis=-1)
+    dz = np.abs(est[:, 0, 2] - pts[:, 0, 2])
+    rows = []
+    for lo, hi in zip(bins_deg[:-1], bins_deg[1:], strict=True):
+        sel = (angle >= lo) & (angle < hi) & valid[:, 0] & front[:, 0]
+        if sel.any():
+            rows.append({"angle_deg": (lo, hi), "n": int(sel.sum()), "max_error_m": float(err[sel].max()),
+                         "max_height_error_m": float(dz[sel].max()),
+                         "median_error_m": float(np.median(err[sel]))})
+    return rows

@@ -1,0 +1,165 @@
+import numpy as np
+import pytest
+
+from envs.creature import CreatureModel
+from envs.world import (
+    EyeParams,
+    WorldParams,
+    capture,
+    creature_params_for,
+    head_position,
+    measure,
+    move,
+    optical_flow,
+    reach_pose,
+    spawn,
+)
+
+W = WorldParams(n_insects=(1, 5), max_insects=6, speed=(0.05, 0.2), climb_speed=0.02)
+
+
+def test_same_seed_same_insects_and_different_seeds_differ():
+    a = spawn(np.random.default_rng(7), W, 16)
+    b = spawn(np.random.default_rng(7), W, 16)
+    c = spawn(np.random.default_rng(8), W, 16)
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+    assert not np.array_equal(a.pos, c.pos)
+
+
+def test_spawn_respects_counts_bounds_and_speeds():
+    s = spawn(np.random.default_rng(0), W, 500)
+    assert ((s.n_spawned >= 1) & (s.n_spawned <= 5)).all()
+    assert set(np.unique(s.n_spawned)) == {1, 2, 3, 4, 5}
+    np.testing.assert_array_equal(s.alive.sum(axis=1), s.n_spawned)
+    live = s.pos[s.alive]
+    assert (np.abs(live[:, :2]) <= W.arena_half_width).all()
+    assert ((live[:, 2] >= 0.02) & (live[:, 2] <= 0.10)).all()
+    speed = np.linalg.norm(s.vel[s.alive][:, :2], axis=-1)
+    assert ((speed >= 0.05) & (speed <= 0.2)).all()
+    assert (s.pos[~s.alive] == 0).all()
+    static = spawn(np.random.default_rng(0), WorldParams(), 10)
+    assert (static.vel == 0).all()
+
+
+def test_constant_velocity_flight_and_walls():
+    s = spawn(np.random.default_rng(1), W.replace(climb_speed=0.0), 64)
+    p0 = s.pos.copy()
+    s1, lost = move(s, 0.02, W)
+    np.testing.assert_allclose(s1.pos[s.alive], (p0 + 0.02 * s.vel)[s.alive], atol=1e-15)
+    assert not lost.any()
+    for _ in range(2000):  # 40 s: every insect meets walls
+        s1, lost = move(s1, 0.02, W)
+        assert not lost.any()
+        live = s1.pos[s1.alive]
+        assert (np.abs(live[:, :2]) <= W.arena_half_width + 1e-12).all()
+    leave = W.replace(boundary="leave")
+    s2, total = s, 0
+    for _ in range(2000):
+        s2, lost = move(s2, 0.02, leave)
+        total += lost.sum()
+    assert total == s.alive.sum() and not s2.alive.any()  # all eventually fly out and are lost
+
+
+def test_capture_along_the_whole_strike_segment():
+    s = spawn(np.random.default_rng(2), WorldParams(n_insects=(1, 1), max_insects=2), 3)
+    target = s.pos[:, 0, :]
+    start = target - np.array([0.0, 0.0, 0.08])
+    through = target + np.array([0.0, 0.0, 0.08])  # 16 cm in one step: passes through, never samples it
+    miss = target + np.array([0.0, 0.02, 0.08])
+    _, caught = capture(s, start, through, 0.02, WorldParams())
+    assert caught[:, 0].all() and not caught[:, 1].any()
+    s2, caught = capture(s, start + [0.0, 0.02, 0.0], miss, 0.02, WorldParams())
+    assert not caught.any() and s2.alive[:, 0].all()
+    s3, caught = capture(s, target + [0.009, 0, 0], target + [0.009, 0, 0], 0.02, WorldParams())
+    assert caught[:, 0].all() and not s3.alive[:, 0].any()
+
+
+def test_every_spawned_insect_is_within_tongue_reach():
+    world = WorldParams(n_insects=(8, 8), max_insects=8)
+    model = CreatureModel(creature_params_for(world))
+    s = spawn(np.random.default_rng(3), world, 2000)
+    a, (zlo, zhi) = world.arena_half_width, world.insect_height
+    corners = np.array([[a, a, zhi], [-a, a, zlo], [a, -a, zhi], [-a, -a, zlo], [0, 0, zhi]])
+    pts = np.concatenate([s.pos[s.alive], corners])
+    q, ok = reach_pose(model, pts)
+    assert ok.all()
+    np.testing.assert_allclose(model.tip_position(q), pts, atol=1e-12)
+    assert (q[:, 0] <= world.body_depth[1]).all() and (head_position(model, q)[:, 2] < 0).all()
+
+
+def test_optical_flow_is_constant_for_motion_parallel_to_the_image_plane():
+    """Assumption 8: static eye, no refraction, constant-velocity insect at constant height."""
+    world = WorldParams(refraction=False, speed=(0.1, 0.1), max_insects=3, n_insects=(3, 3))
+    eye = EyeParams()
+    rng = np.random.default_rng(4)
+    s = spawn(rng, world, 4)
+    head = np.tile([0.0, 0.0, -0.10], (4, 1))
+    prev = measure(rng, head, s, world, eye)
+    flows = []
+    for _ in range(10):
+        s, _ = move(s, 0.02, world.replace(arena_half_width=10.0))  # no walls in the way
+        now = measure(rng, head, s, world, eye)
+        flow, valid = optical_flow(prev, now, 0.02)
+        flows.append(flow[valid])
+        prev = now
+    flows = np.array(flows)
+    assert flows.shape[1] > 0
+    np.testing.assert_allclose(flows, np.broadcast_to(flows[0], flows.shape), atol=1e-9)
+    assert np.abs(flows).max() > 1.0  # they do move in the image
+
+
+def test_measurement_noise_and_quantization():
+    world = WorldParams(n_insects=(4, 4), max_insects=4)
+    s = spawn(np.random.default_rng(5), world, 8)
+    head = np.tile([0.0, 0.0, -0.05], (8, 1))
+    clean = measure(np.random.default_rng(0), head, s, world, EyeParams())
+    noisy = measure(np.random.default_rng(0), head, s, world, EyeParams(pixel_noise=0.5))
+    again = measure(np.random.default_rng(0), head, s, world, EyeParams(pixel_noise=0.5))
+    np.testing.assert_array_equal(noisy.uv, again.uv)
+    d = (noisy.uv - clean.uv)[clean.visible & noisy.visible]
+    assert 0.3 < d.std() < 0.7
+    q = measure(np.random.default_rng(0), head, s, world, EyeParams(quantize=True))
+    frac = q.uv[q.visible] - np.floor(q.uv[q.visible])
+    np.testing.assert_allclose(frac, 0.5)
+    assert np.abs(q.uv - clean.uv)[q.visible].max() <= 0.5
+
+
+def test_visibility():
+    world = WorldParams(n_insects=(2, 2), max_insects=3)
+    s = spawn(np.random.default_rng(6), world, 5)
+    head = np.tile([0.0, 0.0, -0.05], (5, 1))
+    m = measure(np.random.default_rng(0), head, s, world, EyeParams())
+    assert m.visible[:, :2].all() and not m.visible[:, 2].any()  # Snell's window fits in a 110 deg eye
+    narrow = measure(np.random.default_rng(0), head, s, world, EyeParams(fov_deg=20.0))
+    assert narrow.visible.sum() < m.visible.sum()
+    assert (narrow.uv[~narrow.visible] == 0).all()
+
+
+@pytest.mark.parametrize("kwargs,name", [
+    ({"capture_radius": -0.01}, "capture_radius"), ({"n_insects": (1, 9), "max_insects": 8}, "n_insects"),
+    ({"speed": (-0.1, 0.1)}, "speed"), ({"boundary": "wrap"}, "boundary"),
+    ({"insect_height": (-0.01, 0.1)}, "insect_height"), ({"body_depth": (-0.3, 0.1)}, "body_depth"),
+])
+def test_bad_world_params_name_the_field(kwargs, name):
+    with pytest.raises(ValueError, match=f"WorldParams.{name}"):
+        WorldParams(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs,name", [
+    ({"baseline": 0.0}, "baseline"), ({"pixel_noise": -0.1}, "pixel_noise"), ({"fov_deg": 180.0}, "fov_deg"),
+    ({"image_size": 4}, "image_size"),
+])
+def test_bad_eye_params_name_the_field(kwargs, name):
+    with pytest.raises(ValueError, match=f"EyeParams.{name}"):
+        EyeParams(**kwargs)
+
+
+def test_bad_call_arguments():
+    s = spawn(np.random.default_rng(0), W, 2)
+    with pytest.raises(ValueError, match="rng"):
+        spawn(np.random.RandomState(0), W, 2)
+    with pytest.raises(ValueError, match="head"):
+        measure(np.random.default_rng(0), np.zeros((3, 3)), s, W, EyeParams())
+    with pytest.raises(ValueError, match="dt"):
+        move(s, -0.02, W)
