@@ -10,25 +10,13 @@ Run: `.venv/bin/python benchmarks/bench_dynamics.py` (or `make bench`).
 from __future__ import annotations
 
 import platform
-import time
 
 import mujoco
 import numpy as np
+from timing import best_of
 
 from envs.creature import CreatureModel
 from envs.creature.mjcf import creature_mjcf
-
-
-def best_of(fn, calls: int, repeats: int = 7) -> float:
-    """Seconds per call, the best of ``repeats`` timings of ``calls`` calls (machines here are noisy)."""
-    fn()
-    best = np.inf
-    for _ in range(repeats):
-        t = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        best = min(best, (time.perf_counter() - t) / calls)
-    return best
 
 
 def main() -> None:

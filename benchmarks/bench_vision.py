@@ -8,22 +8,10 @@ refraction solve costs. Run: `.venv/bin/python benchmarks/bench_vision.py`.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
+from timing import best_of
 
 from envs.world import EyeParams, WorldParams, measure, render_eyes, spawn
-
-
-def best_of(fn, calls: int, repeats: int = 5) -> float:
-    fn()
-    best = np.inf
-    for _ in range(repeats):
-        t = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        best = min(best, (time.perf_counter() - t) / calls)
-    return best
 
 
 def main() -> None:
