@@ -7,8 +7,10 @@ env gets, so one seed always gives the same insects.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from .params import WorldParams
@@ -41,11 +43,82 @@ def spawn(rng: np.random.Generator, world: WorldParams, batch: int) -> InsectSta
     return InsectState(pos, vel, alive, n)
 
 
-def _reflect(p: np.ndarray, v: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
-    over, under = p > hi, p < lo
-    p = np.where(over, 2 * hi - p, np.where(under, 2 * lo - p, p))
-    v = np.where(over | under, -v, v)
+@numba.njit(cache=True)
+def _bounce(p, v, lo, hi):
+    if p > hi:
+        return 2.0 * hi - p, -v
+    if p < lo:
+        return 2.0 * lo - p, -v
     return p, v
+
+
+@numba.njit(cache=True)
+def move_one(pos, vel, alive, dt, half_width, h_lo, h_hi, leave, lost):
+    """One env: fly its live insects for dt; bounce in height, bounce or leave at the walls.
+
+    pos/vel (K, 3), alive (K,) updated in place; lost (K,) set for insects that left. Returns how many.
+    """
+    n_lost = 0
+    for k in range(pos.shape[0]):
+        lost[k] = False
+        if not alive[k]:
+            continue
+        for i in range(3):
+            pos[k, i] += vel[k, i] * dt
+        pos[k, 2], vel[k, 2] = _bounce(pos[k, 2], vel[k, 2], h_lo, h_hi)
+        if leave:
+            if abs(pos[k, 0]) > half_width or abs(pos[k, 1]) > half_width:
+                alive[k] = False
+                lost[k] = True
+                n_lost += 1
+        else:
+            for i in range(2):
+                pos[k, i], vel[k, i] = _bounce(pos[k, i], vel[k, i], -half_width, half_width)
+    return n_lost
+
+
+@numba.njit(cache=True)
+def capture_one(pos, vel, alive, tip0, tip1, dt, radius, caught, closest):
+    """One env: closest tip-insect approach during the step (both in straight lines; call after
+    `move_one`), and remove the live insects it brought within ``radius``. Returns how many."""
+    n = 0
+    for k in range(pos.shape[0]):
+        r0 = np.empty(3)
+        dr = np.empty(3)
+        for i in range(3):
+            r0[i] = pos[k, i] - vel[k, i] * dt - tip0[i]
+            dr[i] = vel[k, i] * dt - (tip1[i] - tip0[i])
+        den = dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]
+        s = 0.0
+        if den > 0.0:
+            s = min(max(-(r0[0] * dr[0] + r0[1] * dr[1] + r0[2] * dr[2]) / den, 0.0), 1.0)
+        d2 = 0.0
+        for i in range(3):
+            x = r0[i] + s * dr[i]
+            d2 += x * x
+        closest[k] = math.sqrt(d2)
+        caught[k] = alive[k] and closest[k] <= radius
+        if caught[k]:
+            alive[k] = False
+            n += 1
+    return n
+
+
+@numba.njit(cache=True)
+def _move_batch(pos, vel, alive, dt, half_width, h_lo, h_hi, leave, lost):
+    for b in range(pos.shape[0]):
+        move_one(pos[b], vel[b], alive[b], dt, half_width, h_lo, h_hi, leave, lost[b])
+
+
+@numba.njit(cache=True)
+def _capture_batch(pos, vel, alive, tip0, tip1, dt, radius, caught, closest):
+    for b in range(pos.shape[0]):
+        capture_one(pos[b], vel[b], alive[b], tip0[b], tip1[b], dt, radius, caught[b], closest[b])
+
+
+def _copy(state: InsectState) -> InsectState:
+    return InsectState(np.array(state.pos, dtype=np.float64), np.array(state.vel, dtype=np.float64),
+                       np.array(state.alive, dtype=np.bool_), state.n_spawned)
 
 
 def move(state: InsectState, dt: float, world: WorldParams) -> tuple[InsectState, np.ndarray]:
@@ -56,21 +129,11 @@ def move(state: InsectState, dt: float, world: WorldParams) -> tuple[InsectState
     """
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be > 0 s, got {dt!r}")
-    live = state.alive[..., None]
-    pos = np.where(live, state.pos + state.vel * dt, state.pos)
-    vel = state.vel.copy()
-    z, vz = _reflect(pos[..., 2], vel[..., 2], *world.insect_height)
-    pos[..., 2], vel[..., 2] = z, vz
-    a = world.arena_half_width
-    lost = np.zeros_like(state.alive)
-    if world.boundary == "bounce":
-        for axis in (0, 1):
-            pos[..., axis], vel[..., axis] = _reflect(pos[..., axis], vel[..., axis], -a, a)
-    else:
-        lost = state.alive & (np.abs(pos[..., :2]) > a).any(axis=-1)
-    pos = np.where(live, pos, state.pos)
-    vel = np.where(live, vel, state.vel)
-    return InsectState(pos, vel, state.alive & ~lost, state.n_spawned), lost
+    new = _copy(state)
+    lost = np.zeros_like(new.alive)
+    _move_batch(new.pos, new.vel, new.alive, float(dt), world.arena_half_width, *world.insect_height,
+                world.boundary == "leave", lost)
+    return new, lost
 
 
 def closest_approach(state: InsectState, tip_from: np.ndarray, tip_to: np.ndarray, dt: float) -> np.ndarray:
@@ -79,12 +142,21 @@ def closest_approach(state: InsectState, tip_from: np.ndarray, tip_to: np.ndarra
     The tip goes from ``tip_from`` to ``tip_to`` (B, 3) while each insect flies at its velocity; checking
     the whole segment means a fast strike cannot pass through an insect between two samples.
     """
-    r0 = state.pos - state.vel * dt - tip_from[:, None, :]  # insect relative to tip, start of step
-    dr = state.vel * dt - (tip_to - tip_from)[:, None, :]
-    denom = np.einsum("bki,bki->bk", dr, dr)
-    s = np.where(denom > 0, -np.einsum("bki,bki->bk", r0, dr) / np.where(denom > 0, denom, 1.0), 0.0)
-    s = np.clip(s, 0.0, 1.0)
-    return np.linalg.norm(r0 + s[..., None] * dr, axis=-1)
+    return _capture_checked(state, tip_from, tip_to, dt, -1.0)[2]
+
+
+def _capture_checked(state, tip_from, tip_to, dt, radius):
+    tip_from, tip_to = np.asarray(tip_from, float), np.asarray(tip_to, float)
+    B = state.pos.shape[0]
+    if tip_from.shape != (B, 3) or tip_to.shape != tip_from.shape:
+        raise ValueError(f"tip_from and tip_to must have shape ({B}, 3), "
+                         f"got {tip_from.shape} and {tip_to.shape}")
+    new = _copy(state)
+    caught = np.zeros_like(new.alive)
+    closest = np.zeros(new.alive.shape)
+    _capture_batch(new.pos, new.vel, new.alive, np.ascontiguousarray(tip_from), np.ascontiguousarray(tip_to),
+                   float(dt), float(radius), caught, closest)
+    return new, caught, closest
 
 
 def capture(state: InsectState, tip_from: np.ndarray, tip_to: np.ndarray, dt: float,
@@ -93,9 +165,5 @@ def capture(state: InsectState, tip_from: np.ndarray, tip_to: np.ndarray, dt: fl
 
     Call after `move` for the same step. Returns the new state and the insects caught (B, K).
     """
-    tip_from, tip_to = np.asarray(tip_from, float), np.asarray(tip_to, float)
-    if tip_from.shape != (state.pos.shape[0], 3) or tip_to.shape != tip_from.shape:
-        raise ValueError(f"tip_from and tip_to must have shape ({state.pos.shape[0]}, 3), "
-                         f"got {tip_from.shape} and {tip_to.shape}")
-    caught = state.alive & (closest_approach(state, tip_from, tip_to, dt) <= world.capture_radius)
-    return state._replace(alive=state.alive & ~caught), caught
+    new, caught, _ = _capture_checked(state, tip_from, tip_to, dt, world.capture_radius)
+    return new, caught

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from .insects import InsectState
-from .optics import eye_positions, project
+from .optics import eye_positions, project_one
 from .params import EyeParams, WorldParams
 
 
@@ -18,30 +20,67 @@ class StereoMeasurement(NamedTuple):
     eyes: np.ndarray  # (B, 2, 3) m: where the eyes were
 
 
-def measure(rng: np.random.Generator, head: np.ndarray, insects: InsectState, world: WorldParams,
-            eye: EyeParams) -> StereoMeasurement:
+@numba.njit(cache=True)
+def measure_one(eyes, pts, alive, noise, quantize, n, refract, f, c, size, uv, vis, dist, front):
+    """One env's measurement: projection, additive pixel noise (K, 4), quantization, visibility."""
+    project_one(eyes, pts, alive, n, refract, f, c, uv, dist, front)
+    for k in range(pts.shape[0]):
+        ok = alive[k] and front[k]
+        for j in range(4):
+            x = uv[k, j] + noise[k, j]
+            if quantize:
+                x = np.floor(x) + 0.5
+            uv[k, j] = x
+            ok = ok and 0.0 <= x < size
+        vis[k] = ok
+        if not ok:
+            for j in range(4):
+                uv[k, j] = 0.0
+
+
+@numba.njit(cache=True, parallel=True)
+def _measure_batch(eyes, pts, alive, noise, quantize, n, refract, f, c, size, uv, vis, dist, front):
+    for b in numba.prange(pts.shape[0]):
+        measure_one(eyes[b], pts[b], alive[b], noise[b], quantize, n, refract, f, c, size, uv[b], vis[b],
+                    dist[b], front[b])
+
+
+def pixel_noise(rng: np.random.Generator | Sequence[np.random.Generator], shape: tuple[int, ...],
+                sigma: float) -> np.ndarray:
+    """Gaussian pixel noise (B, K, 4): from one Generator, or one Generator per env (row b from rng[b])."""
+    if sigma == 0:
+        return np.zeros(shape)
+    if isinstance(rng, np.random.Generator):
+        return rng.normal(0.0, sigma, size=shape)
+    return np.stack([g.normal(0.0, sigma, size=shape[1:]) for g in rng])
+
+
+def measure(rng: np.random.Generator | Sequence[np.random.Generator], head: np.ndarray,
+            insects: InsectState, world: WorldParams, eye: EyeParams) -> StereoMeasurement:
     """Stereo pixel measurements of every insect from eyes on the given heads (B, 3).
 
-    Gaussian pixel noise of std ``eye.pixel_noise`` (drawn from ``rng`` for every slot, so the draw count
-    is fixed), then optional quantization to pixel centres. An insect is visible when it is alive, in front
-    of both eyes and its measured pixels fall inside both images.
+    Gaussian pixel noise of std ``eye.pixel_noise`` (drawn for every slot, so the draw count is fixed; from
+    ``rng``, or from ``rng[b]`` for env b), then optional quantization to pixel centres. An insect is
+    visible when it is alive, in front of both eyes and its measured pixels fall inside both images.
     """
-    if not isinstance(rng, np.random.Generator):
-        raise ValueError(f"rng must be a numpy Generator, got {type(rng).__name__}")
+    if not isinstance(rng, np.random.Generator) and not (
+            isinstance(rng, Sequence) and all(isinstance(g, np.random.Generator) for g in rng)):
+        raise ValueError(f"rng must be a numpy Generator (or one per env), got {type(rng).__name__}")
     head = np.asarray(head, dtype=float)
-    if head.shape != (insects.pos.shape[0], 3):
-        raise ValueError(f"head must have shape ({insects.pos.shape[0]}, 3), got {head.shape}")
+    B, K = insects.pos.shape[:2]
+    if head.shape != (B, 3):
+        raise ValueError(f"head must have shape ({B}, 3), got {head.shape}")
     eyes = eye_positions(head, eye)
-    uv, dist, front = project(eyes, insects.pos, insects.alive, world, eye)
-    if eye.pixel_noise > 0:
-        uv = uv + rng.normal(0.0, eye.pixel_noise, size=uv.shape)
-    if eye.quantize:
-        uv = np.floor(uv) + 0.5
-    size = eye.resolution
-    inside = ((uv >= 0) & (uv < size)).all(axis=-1)
-    visible = insects.alive & front & inside
-    uv = np.where(visible[..., None], uv, 0.0)
-    return StereoMeasurement(uv, visible, dist, eyes)
+    noise = pixel_noise(rng, (B, K, 4), eye.pixel_noise)
+    uv = np.empty((B, K, 4))
+    vis = np.empty((B, K), dtype=np.bool_)
+    dist = np.empty((B, K, 2))
+    front = np.empty((B, K), dtype=np.bool_)
+    pos = np.ascontiguousarray(insects.pos, dtype=np.float64)
+    _measure_batch(eyes, pos, np.ascontiguousarray(insects.alive), noise, eye.quantize, world.n_water,
+                   world.refraction, eye.focal_px(), 0.5 * eye.resolution, float(eye.resolution), uv, vis,
+                   dist, front)
+    return StereoMeasurement(uv, vis, dist, eyes)
 
 
 def optical_flow(prev: StereoMeasurement, now: StereoMeasurement, dt: float) -> tuple[np.ndarray, np.ndarray]:

@@ -100,35 +100,41 @@ def apparent_ray(ex, ey, ez, px, py, pz, n, refract, out):
     return d
 
 
-@numba.njit(cache=True, parallel=True)
-def stereo_project(eyes, pts, alive, n, refract, f, c, uv, dist, front):
-    """Pixel coordinates (uL, vL, uR, vR) of every insect in both eyes (no noise).
+@numba.njit(cache=True)
+def project_one(eyes, pts, alive, n, refract, f, c, uv, dist, front):
+    """One env: pixels (uL, vL, uR, vR) of its K insects. eyes (2, 3), pts (K, 3), alive (K,).
 
-    eyes (B, 2, 3), pts (B, K, 3), alive (B, K) -> uv (B, K, 4) px, dist (B, K, 2) m, front (B, K).
+    Writes uv (K, 4) px, dist (K, 2) apparent distances (m) and front (K,) (in front of both eyes).
     Camera axes: x_c = world +y, y_c = world -x, z_c = world +z; u = c + f x_c / z_c.
     """
+    d = np.empty(3)
+    for k in range(pts.shape[0]):
+        front[k] = False
+        if not alive[k]:
+            for j in range(4):
+                uv[k, j] = 0.0
+            dist[k, 0] = 0.0
+            dist[k, 1] = 0.0
+            continue
+        ok = True
+        for e in range(2):
+            dist[k, e] = apparent_ray(eyes[e, 0], eyes[e, 1], eyes[e, 2], pts[k, 0], pts[k, 1], pts[k, 2],
+                                      n, refract, d)
+            if d[2] > 1e-9:
+                uv[k, 2 * e] = c + f * d[1] / d[2]
+                uv[k, 2 * e + 1] = c - f * d[0] / d[2]
+            else:
+                ok = False
+                uv[k, 2 * e] = 0.0
+                uv[k, 2 * e + 1] = 0.0
+        front[k] = ok
+
+
+@numba.njit(cache=True, parallel=True)
+def stereo_project(eyes, pts, alive, n, refract, f, c, uv, dist, front):
+    """`project_one` over a batch: eyes (B, 2, 3), pts (B, K, 3), alive (B, K)."""
     for b in numba.prange(pts.shape[0]):
-        d = np.empty(3)
-        for k in range(pts.shape[1]):
-            front[b, k] = False
-            if not alive[b, k]:
-                for j in range(4):
-                    uv[b, k, j] = 0.0
-                dist[b, k, 0] = 0.0
-                dist[b, k, 1] = 0.0
-                continue
-            ok = True
-            for e in range(2):
-                dist[b, k, e] = apparent_ray(eyes[b, e, 0], eyes[b, e, 1], eyes[b, e, 2], pts[b, k, 0],
-                                             pts[b, k, 1], pts[b, k, 2], n, refract, d)
-                if d[2] > 1e-9:
-                    uv[b, k, 2 * e] = c + f * d[1] / d[2]
-                    uv[b, k, 2 * e + 1] = c - f * d[0] / d[2]
-                else:
-                    ok = False
-                    uv[b, k, 2 * e] = 0.0
-                    uv[b, k, 2 * e + 1] = 0.0
-            front[b, k] = ok
+        project_one(eyes[b], pts[b], alive[b], n, refract, f, c, uv[b], dist[b], front[b])
 
 
 def project(eyes: np.ndarray, points: np.ndarray, alive: np.ndarray, world: WorldParams,
