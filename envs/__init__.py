@@ -1,0 +1,28 @@
+"""AmphibianHunt environments. Importing this package registers the gymnasium ids:
+
+``AmphibianHunt-v0`` (standard), ``AmphibianHuntEasy-v0`` and ``AmphibianHuntHard-v0``, each with a
+``max_episode_steps`` and a native ``vector_entry_point``; so ``gymnasium.make("envs:AmphibianHunt-v0")`` and
+``gymnasium.make_vec("AmphibianHunt-v0", num_envs=N, vectorization_mode="vector_entry_point")`` work.
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from .hunt.scenarios import SCENARIOS
+
+for _tier, _spec in SCENARIOS.items():
+    if _spec["id"] not in registry:
+        register(
+            id=_spec["id"],
+            entry_point="envs.hunt.env:HuntingEnv",
+            vector_entry_point="envs.hunt.vector:HuntingVectorEnv",
+            max_episode_steps=_spec["max_episode_steps"],
+            kwargs={"scenario": _tier},
+        )
+
+
+def __getattr__(name: str):
+    if name in ("HuntingEnv", "HuntingVectorEnv", "HuntConfig"):
+        from . import hunt
+
+        return getattr(hunt, name)
+    raise AttributeError(name)

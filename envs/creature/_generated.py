@@ -17,7 +17,7 @@ N_MASSES = 2
 PARAMETERS = ('m1', 'm2', 'I1', 'I2', 'a4', 'gravity')
 COORDINATES = ('q1', 'q2', 'q3', 'q5', 'q6', 'q7', 'q8')
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def fk(q, p, out):
     """Tip pose ^0A_n, (4, 4)."""
     q1 = q[0]
@@ -52,7 +52,7 @@ def fk(q, p, out):
     out[3, 3] = 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def tip_jacobian(q, p, out):
     """Geometric tip Jacobian, rows (v; omega), (6, n)."""
     q5 = q[3]
@@ -111,7 +111,7 @@ def tip_jacobian(q, p, out):
     out[5, 6] = 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def mass_matrix(q, p, out):
     """Rigid-body inertia matrix D(q), (n, n)."""
     q5 = q[3]
@@ -194,7 +194,7 @@ def mass_matrix(q, p, out):
     out[6, 6] = m2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def coriolis(q, qd, p, out):
     """Christoffel Coriolis matrix C(q, qd), (n, n)."""
     q5 = q[3]
@@ -291,7 +291,7 @@ def coriolis(q, qd, p, out):
     out[6, 6] = 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def gravity(q, p, out):
     """Gravity load g(q) = dP/dq, (n,)."""
     q5 = q[3]
@@ -313,7 +313,7 @@ def gravity(q, p, out):
     out[6] = x2*math.sin(x0)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def bias(q, qd, p, out):
     """C(q, qd) qd + g(q), (n,)."""
     q5 = q[3]
@@ -373,7 +373,7 @@ def bias(q, qd, p, out):
     out[6] = gravity*x12 + q5d*x1*x24 + q5d*(m2*q6d*x24 - x22 - x35) - q7d*x36
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def forward_dynamics(q, qd, tau, p, arm, out):
     """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite."""
     q5 = q[3]
@@ -530,7 +530,684 @@ def forward_dynamics(q, qd, tau, p, arm, out):
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
+def forward_dynamics_locked(q, qd, tau, p, arm, lock, out):
+    """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite. Coordinates with lock[i] get qdd_i = 0."""
+    q5 = q[3]
+    q6 = q[4]
+    q7 = q[5]
+    q8 = q[6]
+    q5d = qd[3]
+    q6d = qd[4]
+    q7d = qd[5]
+    q8d = qd[6]
+    m1 = p[0]
+    m2 = p[1]
+    I2 = p[3]
+    gravity = p[5]
+    x0 = m1 + m2
+    x1 = math.cos(q5)
+    x2 = q5 + q7
+    x3 = math.cos(x2)
+    x4 = q8*x3
+    x5 = m2*(q6*x1 + x4)
+    x6 = math.sin(q5)
+    x7 = m2*x6
+    x8 = m2*x4
+    x9 = math.sin(x2)
+    x10 = m2*x9
+    x11 = m2*(q6*x6 + q8*x9)
+    x12 = m2*x1
+    x13 = q8*x10
+    x14 = m2*x3
+    x15 = math.cos(q7)
+    x16 = m2*x15
+    x17 = q8*x16
+    x18 = q6*x17
+    x19 = I2 + m2*q8**2
+    x20 = math.sin(q7)
+    x21 = m2*x20
+    x22 = q8*x21
+    x23 = -x22
+    x24 = -m2*q8d*x3 + q7d*x13
+    x25 = q6d*x7
+    x26 = q7d*x8 + q8d*x10
+    x27 = m2*(q6 + q8*x15)
+    x28 = q6d*x27
+    x29 = q6*x15 + q8
+    x30 = m2*x29
+    x31 = q5d*x30
+    x32 = q6*x22
+    x33 = q5d*x32
+    x34 = q7d*x32
+    x35 = q5d*x21
+    x36 = q5d*x17
+    x37 = q7d*x17 + q8d*x21
+    x38 = m2*q8
+    x39 = q8d*x38
+    x40 = q7d*x38
+    x41 = q5d*x38 + x40
+    d0_0 = x0
+    d0_3 = x5
+    d0_4 = x7
+    d0_5 = x8
+    d0_6 = x10
+    d1_1 = x0
+    d1_3 = -x11
+    d1_4 = x12
+    d1_5 = -x13
+    d1_6 = x14
+    d2_2 = x0
+    d3_3 = m2*q6**2 + 2*x18 + x19
+    d3_4 = x23
+    d3_5 = x18 + x19
+    d3_6 = q6*x21
+    d4_4 = m2
+    d4_5 = x23
+    d4_6 = x16
+    d5_5 = x19
+    d6_6 = m2
+    h0 = gravity*x0 + q5d*q6d*x12 + q5d*(m2*q6d*x1 - q5d*x11 - x24) + q7d*(-q5d*x13 - x24) + q8d*(q5d*x14 + q7d*x14)
+    h1 = -q5d*x25 + q5d*(-q5d*x5 - x25 - x26) + q7d*(-q5d*x8 - x26) + q8d*(-q5d*x10 - q7d*x10)
+    h2 = 0
+    h3 = gravity*x5 + q5d*x28 + q5d*(q8d*x30 + x28 - x34) + q7d*(m2*q8d*x29 - x33 - x34) + q8d*(q7d*x30 + x31)
+    h4 = gravity*x7 + q5d*(-q5d*x27 - x37) + q7d*(-x36 - x37) + q8d*(-q7d*x21 - x35)
+    h5 = gravity*x8 + q5d*(q6d*x17 + x33 + x39) + q6d*x36 + q7d*x39 + q8d*x41
+    h6 = gravity*x10 + q5d*(m2*q6d*x20 - x31 - x40) + q6d*x35 - q7d*x41
+    d0_0 += arm[0]
+    d1_1 += arm[1]
+    d2_2 += arm[2]
+    d3_3 += arm[3]
+    d4_4 += arm[4]
+    d5_5 += arm[5]
+    d6_6 += arm[6]
+    if lock[0]:
+        d0_0 = 1.0
+        d0_3 = 0.0
+        d0_4 = 0.0
+        d0_5 = 0.0
+        d0_6 = 0.0
+        h0 = tau[0]
+    if lock[1]:
+        d1_1 = 1.0
+        d1_3 = 0.0
+        d1_4 = 0.0
+        d1_5 = 0.0
+        d1_6 = 0.0
+        h1 = tau[1]
+    if lock[2]:
+        d2_2 = 1.0
+        h2 = tau[2]
+    if lock[3]:
+        d0_3 = 0.0
+        d1_3 = 0.0
+        d3_3 = 1.0
+        d3_4 = 0.0
+        d3_5 = 0.0
+        d3_6 = 0.0
+        h3 = tau[3]
+    if lock[4]:
+        d0_4 = 0.0
+        d1_4 = 0.0
+        d3_4 = 0.0
+        d4_4 = 1.0
+        d4_5 = 0.0
+        d4_6 = 0.0
+        h4 = tau[4]
+    if lock[5]:
+        d0_5 = 0.0
+        d1_5 = 0.0
+        d3_5 = 0.0
+        d4_5 = 0.0
+        d5_5 = 1.0
+        h5 = tau[5]
+    if lock[6]:
+        d0_6 = 0.0
+        d1_6 = 0.0
+        d3_6 = 0.0
+        d4_6 = 0.0
+        d6_6 = 1.0
+        h6 = tau[6]
+    D0 = d0_0
+    if not D0 > 1e-12 * d0_0:
+        return False
+    r0 = 1.0 / D0
+    L3_0 = (d0_3) * r0
+    L4_0 = (d0_4) * r0
+    L5_0 = (d0_5) * r0
+    L6_0 = (d0_6) * r0
+    D1 = d1_1
+    if not D1 > 1e-12 * d1_1:
+        return False
+    r1 = 1.0 / D1
+    L3_1 = (d1_3) * r1
+    L4_1 = (d1_4) * r1
+    L5_1 = (d1_5) * r1
+    L6_1 = (d1_6) * r1
+    D2 = d2_2
+    if not D2 > 1e-12 * d2_2:
+        return False
+    r2 = 1.0 / D2
+    D3 = d3_3 - L3_0 * L3_0 * D0 - L3_1 * L3_1 * D1
+    if not D3 > 1e-12 * d3_3:
+        return False
+    r3 = 1.0 / D3
+    L4_3 = (d3_4 - L4_0 * L3_0 * D0 - L4_1 * L3_1 * D1) * r3
+    L5_3 = (d3_5 - L5_0 * L3_0 * D0 - L5_1 * L3_1 * D1) * r3
+    L6_3 = (d3_6 - L6_0 * L3_0 * D0 - L6_1 * L3_1 * D1) * r3
+    D4 = d4_4 - L4_0 * L4_0 * D0 - L4_1 * L4_1 * D1 - L4_3 * L4_3 * D3
+    if not D4 > 1e-12 * d4_4:
+        return False
+    r4 = 1.0 / D4
+    L5_4 = (d4_5 - L5_0 * L4_0 * D0 - L5_1 * L4_1 * D1 - L5_3 * L4_3 * D3) * r4
+    L6_4 = (d4_6 - L6_0 * L4_0 * D0 - L6_1 * L4_1 * D1 - L6_3 * L4_3 * D3) * r4
+    D5 = d5_5 - L5_0 * L5_0 * D0 - L5_1 * L5_1 * D1 - L5_3 * L5_3 * D3 - L5_4 * L5_4 * D4
+    if not D5 > 1e-12 * d5_5:
+        return False
+    r5 = 1.0 / D5
+    L6_5 = (0.0 - L6_0 * L5_0 * D0 - L6_1 * L5_1 * D1 - L6_3 * L5_3 * D3 - L6_4 * L5_4 * D4) * r5
+    D6 = d6_6 - L6_0 * L6_0 * D0 - L6_1 * L6_1 * D1 - L6_3 * L6_3 * D3 - L6_4 * L6_4 * D4 - L6_5 * L6_5 * D5
+    if not D6 > 1e-12 * d6_6:
+        return False
+    r6 = 1.0 / D6
+    y0 = tau[0] - h0
+    y1 = tau[1] - h1
+    y2 = tau[2] - h2
+    y3 = tau[3] - h3 - L3_0 * y0 - L3_1 * y1
+    y4 = tau[4] - h4 - L4_0 * y0 - L4_1 * y1 - L4_3 * y3
+    y5 = tau[5] - h5 - L5_0 * y0 - L5_1 * y1 - L5_3 * y3 - L5_4 * y4
+    y6 = tau[6] - h6 - L6_0 * y0 - L6_1 * y1 - L6_3 * y3 - L6_4 * y4 - L6_5 * y5
+    x6 = y6 * r6
+    out[6] = x6
+    x5 = y5 * r5 - L6_5 * x6
+    out[5] = x5
+    x4 = y4 * r4 - L5_4 * x5 - L6_4 * x6
+    out[4] = x4
+    x3 = y3 * r3 - L4_3 * x4 - L5_3 * x5 - L6_3 * x6
+    out[3] = x3
+    x2 = y2 * r2
+    out[2] = x2
+    x1 = y1 * r1 - L3_1 * x3 - L4_1 * x4 - L5_1 * x5 - L6_1 * x6
+    out[1] = x1
+    x0 = y0 * r0 - L3_0 * x3 - L4_0 * x4 - L5_0 * x5 - L6_0 * x6
+    out[0] = x0
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def forward_dynamics_wet(q, qd, tau, p, arm, w, out):
+    """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite. Buoyancy and drag included."""
+    q5 = q[3]
+    q6 = q[4]
+    q7 = q[5]
+    q8 = q[6]
+    q1d = qd[0]
+    q2d = qd[1]
+    q3d = qd[2]
+    q5d = qd[3]
+    q6d = qd[4]
+    q7d = qd[5]
+    q8d = qd[6]
+    m1 = p[0]
+    m2 = p[1]
+    I2 = p[3]
+    gravity = p[5]
+    w0_0 = w[0, 0]
+    w1_0 = w[1, 0]
+    w2_0 = w[2, 0]
+    w0_1 = w[0, 1]
+    w1_1 = w[1, 1]
+    w2_1 = w[2, 1]
+    x0 = m1 + m2
+    x1 = math.cos(q5)
+    x2 = q6*x1
+    x3 = q5 + q7
+    x4 = math.cos(x3)
+    x5 = q8*x4
+    x6 = m2*(x2 + x5)
+    x7 = math.sin(q5)
+    x8 = m2*x7
+    x9 = m2*x5
+    x10 = math.sin(x3)
+    x11 = m2*x10
+    x12 = q6*x7
+    x13 = m2*(q8*x10 + x12)
+    x14 = m2*x1
+    x15 = q8*x11
+    x16 = m2*x4
+    x17 = math.cos(q7)
+    x18 = m2*x17
+    x19 = q8*x18
+    x20 = q6*x19
+    x21 = I2 + m2*q8**2
+    x22 = math.sin(q7)
+    x23 = m2*x22
+    x24 = q8*x23
+    x25 = -x24
+    x26 = q3d**2
+    x27 = -w1_0 - w2_0*math.sqrt(q1d**2 + q2d**2 + x26)
+    x28 = -m2*q8d*x4 + q7d*x15
+    x29 = x1*x22 + x17*x7
+    x30 = -x1*x17 + x22*x7
+    x31 = -q8*x30
+    x32 = x2 + x31
+    x33 = q1d + q5d*x32 + q6d*x7 + q7d*x31 + q8d*x29
+    x34 = q8*x29
+    x35 = x12 + x34
+    x36 = -q2d + q5d*x35 - q6d*x1 + q7d*x34 + q8d*x30
+    x37 = -w1_1 - w2_1*math.sqrt(x26 + x33**2 + x36**2)
+    x38 = x33*x37
+    x39 = q6d*x8
+    x40 = q7d*x9 + q8d*x11
+    x41 = x36*x37
+    x42 = m2*(q6 + q8*x17)
+    x43 = q6d*x42
+    x44 = q6*x17 + q8
+    x45 = m2*x44
+    x46 = q5d*x45
+    x47 = q6*x24
+    x48 = q5d*x47
+    x49 = q7d*x47
+    x50 = w0_1 + x38
+    x51 = q5d*x23
+    x52 = q5d*x19
+    x53 = q7d*x19 + q8d*x23
+    x54 = m2*q8
+    x55 = q8d*x54
+    x56 = q7d*x54
+    x57 = q5d*x54 + x56
+    d0_0 = x0
+    d0_3 = x6
+    d0_4 = x8
+    d0_5 = x9
+    d0_6 = x11
+    d1_1 = x0
+    d1_3 = -x13
+    d1_4 = x14
+    d1_5 = -x15
+    d1_6 = x16
+    d2_2 = x0
+    d3_3 = m2*q6**2 + 2*x20 + x21
+    d3_4 = x25
+    d3_5 = x20 + x21
+    d3_6 = q6*x23
+    d4_4 = m2
+    d4_5 = x25
+    d4_6 = x18
+    d5_5 = x21
+    d6_6 = m2
+    h0 = gravity*x0 - q1d*x27 + q5d*q6d*x14 + q5d*(m2*q6d*x1 - q5d*x13 - x28) + q7d*(-q5d*x15 - x28) + q8d*(q5d*x16 + q7d*x16) - w0_0 - w0_1 - x38
+    h1 = -q2d*x27 - q5d*x39 + q5d*(-q5d*x6 - x39 - x40) + q7d*(-q5d*x9 - x40) + q8d*(-q5d*x11 - q7d*x11) + x41
+    h2 = -q3d*x27 - q3d*x37
+    h3 = gravity*x6 + q5d*x43 + q5d*(q8d*x45 + x43 - x49) + q7d*(m2*q8d*x44 - x48 - x49) + q8d*(q7d*x45 + x46) - x32*x50 - x35*x41
+    h4 = gravity*x8 + q5d*(-q5d*x42 - x53) + q7d*(-x52 - x53) + q8d*(-q7d*x23 - x51) + x1*x41 - x50*x7
+    h5 = gravity*x9 + q5d*(q6d*x19 + x48 + x55) + q6d*x52 + q7d*x55 + q8d*x57 - x31*x50 - x34*x41
+    h6 = gravity*x11 + q5d*(m2*q6d*x22 - x46 - x56) + q6d*x51 - q7d*x57 - x29*x50 - x30*x41
+    d0_0 += arm[0]
+    d1_1 += arm[1]
+    d2_2 += arm[2]
+    d3_3 += arm[3]
+    d4_4 += arm[4]
+    d5_5 += arm[5]
+    d6_6 += arm[6]
+    D0 = d0_0
+    if not D0 > 1e-12 * d0_0:
+        return False
+    r0 = 1.0 / D0
+    L3_0 = (d0_3) * r0
+    L4_0 = (d0_4) * r0
+    L5_0 = (d0_5) * r0
+    L6_0 = (d0_6) * r0
+    D1 = d1_1
+    if not D1 > 1e-12 * d1_1:
+        return False
+    r1 = 1.0 / D1
+    L3_1 = (d1_3) * r1
+    L4_1 = (d1_4) * r1
+    L5_1 = (d1_5) * r1
+    L6_1 = (d1_6) * r1
+    D2 = d2_2
+    if not D2 > 1e-12 * d2_2:
+        return False
+    r2 = 1.0 / D2
+    D3 = d3_3 - L3_0 * L3_0 * D0 - L3_1 * L3_1 * D1
+    if not D3 > 1e-12 * d3_3:
+        return False
+    r3 = 1.0 / D3
+    L4_3 = (d3_4 - L4_0 * L3_0 * D0 - L4_1 * L3_1 * D1) * r3
+    L5_3 = (d3_5 - L5_0 * L3_0 * D0 - L5_1 * L3_1 * D1) * r3
+    L6_3 = (d3_6 - L6_0 * L3_0 * D0 - L6_1 * L3_1 * D1) * r3
+    D4 = d4_4 - L4_0 * L4_0 * D0 - L4_1 * L4_1 * D1 - L4_3 * L4_3 * D3
+    if not D4 > 1e-12 * d4_4:
+        return False
+    r4 = 1.0 / D4
+    L5_4 = (d4_5 - L5_0 * L4_0 * D0 - L5_1 * L4_1 * D1 - L5_3 * L4_3 * D3) * r4
+    L6_4 = (d4_6 - L6_0 * L4_0 * D0 - L6_1 * L4_1 * D1 - L6_3 * L4_3 * D3) * r4
+    D5 = d5_5 - L5_0 * L5_0 * D0 - L5_1 * L5_1 * D1 - L5_3 * L5_3 * D3 - L5_4 * L5_4 * D4
+    if not D5 > 1e-12 * d5_5:
+        return False
+    r5 = 1.0 / D5
+    L6_5 = (0.0 - L6_0 * L5_0 * D0 - L6_1 * L5_1 * D1 - L6_3 * L5_3 * D3 - L6_4 * L5_4 * D4) * r5
+    D6 = d6_6 - L6_0 * L6_0 * D0 - L6_1 * L6_1 * D1 - L6_3 * L6_3 * D3 - L6_4 * L6_4 * D4 - L6_5 * L6_5 * D5
+    if not D6 > 1e-12 * d6_6:
+        return False
+    r6 = 1.0 / D6
+    y0 = tau[0] - h0
+    y1 = tau[1] - h1
+    y2 = tau[2] - h2
+    y3 = tau[3] - h3 - L3_0 * y0 - L3_1 * y1
+    y4 = tau[4] - h4 - L4_0 * y0 - L4_1 * y1 - L4_3 * y3
+    y5 = tau[5] - h5 - L5_0 * y0 - L5_1 * y1 - L5_3 * y3 - L5_4 * y4
+    y6 = tau[6] - h6 - L6_0 * y0 - L6_1 * y1 - L6_3 * y3 - L6_4 * y4 - L6_5 * y5
+    x6 = y6 * r6
+    out[6] = x6
+    x5 = y5 * r5 - L6_5 * x6
+    out[5] = x5
+    x4 = y4 * r4 - L5_4 * x5 - L6_4 * x6
+    out[4] = x4
+    x3 = y3 * r3 - L4_3 * x4 - L5_3 * x5 - L6_3 * x6
+    out[3] = x3
+    x2 = y2 * r2
+    out[2] = x2
+    x1 = y1 * r1 - L3_1 * x3 - L4_1 * x4 - L5_1 * x5 - L6_1 * x6
+    out[1] = x1
+    x0 = y0 * r0 - L3_0 * x3 - L4_0 * x4 - L5_0 * x5 - L6_0 * x6
+    out[0] = x0
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def forward_dynamics_wet_locked(q, qd, tau, p, arm, w, lock, out):
+    """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite. Buoyancy and drag included. Coordinates with lock[i] get qdd_i = 0."""
+    q5 = q[3]
+    q6 = q[4]
+    q7 = q[5]
+    q8 = q[6]
+    q1d = qd[0]
+    q2d = qd[1]
+    q3d = qd[2]
+    q5d = qd[3]
+    q6d = qd[4]
+    q7d = qd[5]
+    q8d = qd[6]
+    m1 = p[0]
+    m2 = p[1]
+    I2 = p[3]
+    gravity = p[5]
+    w0_0 = w[0, 0]
+    w1_0 = w[1, 0]
+    w2_0 = w[2, 0]
+    w0_1 = w[0, 1]
+    w1_1 = w[1, 1]
+    w2_1 = w[2, 1]
+    x0 = m1 + m2
+    x1 = math.cos(q5)
+    x2 = q6*x1
+    x3 = q5 + q7
+    x4 = math.cos(x3)
+    x5 = q8*x4
+    x6 = m2*(x2 + x5)
+    x7 = math.sin(q5)
+    x8 = m2*x7
+    x9 = m2*x5
+    x10 = math.sin(x3)
+    x11 = m2*x10
+    x12 = q6*x7
+    x13 = m2*(q8*x10 + x12)
+    x14 = m2*x1
+    x15 = q8*x11
+    x16 = m2*x4
+    x17 = math.cos(q7)
+    x18 = m2*x17
+    x19 = q8*x18
+    x20 = q6*x19
+    x21 = I2 + m2*q8**2
+    x22 = math.sin(q7)
+    x23 = m2*x22
+    x24 = q8*x23
+    x25 = -x24
+    x26 = q3d**2
+    x27 = -w1_0 - w2_0*math.sqrt(q1d**2 + q2d**2 + x26)
+    x28 = -m2*q8d*x4 + q7d*x15
+    x29 = x1*x22 + x17*x7
+    x30 = -x1*x17 + x22*x7
+    x31 = -q8*x30
+    x32 = x2 + x31
+    x33 = q1d + q5d*x32 + q6d*x7 + q7d*x31 + q8d*x29
+    x34 = q8*x29
+    x35 = x12 + x34
+    x36 = -q2d + q5d*x35 - q6d*x1 + q7d*x34 + q8d*x30
+    x37 = -w1_1 - w2_1*math.sqrt(x26 + x33**2 + x36**2)
+    x38 = x33*x37
+    x39 = q6d*x8
+    x40 = q7d*x9 + q8d*x11
+    x41 = x36*x37
+    x42 = m2*(q6 + q8*x17)
+    x43 = q6d*x42
+    x44 = q6*x17 + q8
+    x45 = m2*x44
+    x46 = q5d*x45
+    x47 = q6*x24
+    x48 = q5d*x47
+    x49 = q7d*x47
+    x50 = w0_1 + x38
+    x51 = q5d*x23
+    x52 = q5d*x19
+    x53 = q7d*x19 + q8d*x23
+    x54 = m2*q8
+    x55 = q8d*x54
+    x56 = q7d*x54
+    x57 = q5d*x54 + x56
+    d0_0 = x0
+    d0_3 = x6
+    d0_4 = x8
+    d0_5 = x9
+    d0_6 = x11
+    d1_1 = x0
+    d1_3 = -x13
+    d1_4 = x14
+    d1_5 = -x15
+    d1_6 = x16
+    d2_2 = x0
+    d3_3 = m2*q6**2 + 2*x20 + x21
+    d3_4 = x25
+    d3_5 = x20 + x21
+    d3_6 = q6*x23
+    d4_4 = m2
+    d4_5 = x25
+    d4_6 = x18
+    d5_5 = x21
+    d6_6 = m2
+    h0 = gravity*x0 - q1d*x27 + q5d*q6d*x14 + q5d*(m2*q6d*x1 - q5d*x13 - x28) + q7d*(-q5d*x15 - x28) + q8d*(q5d*x16 + q7d*x16) - w0_0 - w0_1 - x38
+    h1 = -q2d*x27 - q5d*x39 + q5d*(-q5d*x6 - x39 - x40) + q7d*(-q5d*x9 - x40) + q8d*(-q5d*x11 - q7d*x11) + x41
+    h2 = -q3d*x27 - q3d*x37
+    h3 = gravity*x6 + q5d*x43 + q5d*(q8d*x45 + x43 - x49) + q7d*(m2*q8d*x44 - x48 - x49) + q8d*(q7d*x45 + x46) - x32*x50 - x35*x41
+    h4 = gravity*x8 + q5d*(-q5d*x42 - x53) + q7d*(-x52 - x53) + q8d*(-q7d*x23 - x51) + x1*x41 - x50*x7
+    h5 = gravity*x9 + q5d*(q6d*x19 + x48 + x55) + q6d*x52 + q7d*x55 + q8d*x57 - x31*x50 - x34*x41
+    h6 = gravity*x11 + q5d*(m2*q6d*x22 - x46 - x56) + q6d*x51 - q7d*x57 - x29*x50 - x30*x41
+    d0_0 += arm[0]
+    d1_1 += arm[1]
+    d2_2 += arm[2]
+    d3_3 += arm[3]
+    d4_4 += arm[4]
+    d5_5 += arm[5]
+    d6_6 += arm[6]
+    if lock[0]:
+        d0_0 = 1.0
+        d0_3 = 0.0
+        d0_4 = 0.0
+        d0_5 = 0.0
+        d0_6 = 0.0
+        h0 = tau[0]
+    if lock[1]:
+        d1_1 = 1.0
+        d1_3 = 0.0
+        d1_4 = 0.0
+        d1_5 = 0.0
+        d1_6 = 0.0
+        h1 = tau[1]
+    if lock[2]:
+        d2_2 = 1.0
+        h2 = tau[2]
+    if lock[3]:
+        d0_3 = 0.0
+        d1_3 = 0.0
+        d3_3 = 1.0
+        d3_4 = 0.0
+        d3_5 = 0.0
+        d3_6 = 0.0
+        h3 = tau[3]
+    if lock[4]:
+        d0_4 = 0.0
+        d1_4 = 0.0
+        d3_4 = 0.0
+        d4_4 = 1.0
+        d4_5 = 0.0
+        d4_6 = 0.0
+        h4 = tau[4]
+    if lock[5]:
+        d0_5 = 0.0
+        d1_5 = 0.0
+        d3_5 = 0.0
+        d4_5 = 0.0
+        d5_5 = 1.0
+        h5 = tau[5]
+    if lock[6]:
+        d0_6 = 0.0
+        d1_6 = 0.0
+        d3_6 = 0.0
+        d4_6 = 0.0
+        d6_6 = 1.0
+        h6 = tau[6]
+    D0 = d0_0
+    if not D0 > 1e-12 * d0_0:
+        return False
+    r0 = 1.0 / D0
+    L3_0 = (d0_3) * r0
+    L4_0 = (d0_4) * r0
+    L5_0 = (d0_5) * r0
+    L6_0 = (d0_6) * r0
+    D1 = d1_1
+    if not D1 > 1e-12 * d1_1:
+        return False
+    r1 = 1.0 / D1
+    L3_1 = (d1_3) * r1
+    L4_1 = (d1_4) * r1
+    L5_1 = (d1_5) * r1
+    L6_1 = (d1_6) * r1
+    D2 = d2_2
+    if not D2 > 1e-12 * d2_2:
+        return False
+    r2 = 1.0 / D2
+    D3 = d3_3 - L3_0 * L3_0 * D0 - L3_1 * L3_1 * D1
+    if not D3 > 1e-12 * d3_3:
+        return False
+    r3 = 1.0 / D3
+    L4_3 = (d3_4 - L4_0 * L3_0 * D0 - L4_1 * L3_1 * D1) * r3
+    L5_3 = (d3_5 - L5_0 * L3_0 * D0 - L5_1 * L3_1 * D1) * r3
+    L6_3 = (d3_6 - L6_0 * L3_0 * D0 - L6_1 * L3_1 * D1) * r3
+    D4 = d4_4 - L4_0 * L4_0 * D0 - L4_1 * L4_1 * D1 - L4_3 * L4_3 * D3
+    if not D4 > 1e-12 * d4_4:
+        return False
+    r4 = 1.0 / D4
+    L5_4 = (d4_5 - L5_0 * L4_0 * D0 - L5_1 * L4_1 * D1 - L5_3 * L4_3 * D3) * r4
+    L6_4 = (d4_6 - L6_0 * L4_0 * D0 - L6_1 * L4_1 * D1 - L6_3 * L4_3 * D3) * r4
+    D5 = d5_5 - L5_0 * L5_0 * D0 - L5_1 * L5_1 * D1 - L5_3 * L5_3 * D3 - L5_4 * L5_4 * D4
+    if not D5 > 1e-12 * d5_5:
+        return False
+    r5 = 1.0 / D5
+    L6_5 = (0.0 - L6_0 * L5_0 * D0 - L6_1 * L5_1 * D1 - L6_3 * L5_3 * D3 - L6_4 * L5_4 * D4) * r5
+    D6 = d6_6 - L6_0 * L6_0 * D0 - L6_1 * L6_1 * D1 - L6_3 * L6_3 * D3 - L6_4 * L6_4 * D4 - L6_5 * L6_5 * D5
+    if not D6 > 1e-12 * d6_6:
+        return False
+    r6 = 1.0 / D6
+    y0 = tau[0] - h0
+    y1 = tau[1] - h1
+    y2 = tau[2] - h2
+    y3 = tau[3] - h3 - L3_0 * y0 - L3_1 * y1
+    y4 = tau[4] - h4 - L4_0 * y0 - L4_1 * y1 - L4_3 * y3
+    y5 = tau[5] - h5 - L5_0 * y0 - L5_1 * y1 - L5_3 * y3 - L5_4 * y4
+    y6 = tau[6] - h6 - L6_0 * y0 - L6_1 * y1 - L6_3 * y3 - L6_4 * y4 - L6_5 * y5
+    x6 = y6 * r6
+    out[6] = x6
+    x5 = y5 * r5 - L6_5 * x6
+    out[5] = x5
+    x4 = y4 * r4 - L5_4 * x5 - L6_4 * x6
+    out[4] = x4
+    x3 = y3 * r3 - L4_3 * x4 - L5_3 * x5 - L6_3 * x6
+    out[3] = x3
+    x2 = y2 * r2
+    out[2] = x2
+    x1 = y1 * r1 - L3_1 * x3 - L4_1 * x4 - L5_1 * x5 - L6_1 * x6
+    out[1] = x1
+    x0 = y0 * r0 - L3_0 * x3 - L4_0 * x4 - L5_0 * x5 - L6_0 * x6
+    out[0] = x0
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def energy(q, qd, p, arm, w):
+    """(kinetic, potential) energy, J; buoyancy's potential via w."""
+    q1 = q[0]
+    q5 = q[3]
+    q6 = q[4]
+    q7 = q[5]
+    q8 = q[6]
+    q1d = qd[0]
+    q2d = qd[1]
+    q3d = qd[2]
+    q5d = qd[3]
+    q6d = qd[4]
+    q7d = qd[5]
+    q8d = qd[6]
+    m1 = p[0]
+    m2 = p[1]
+    I2 = p[3]
+    a4 = p[4]
+    gravity = p[5]
+    w0_0 = w[0, 0]
+    w0_1 = w[0, 1]
+    arm0 = arm[0]
+    arm1 = arm[1]
+    arm2 = arm[2]
+    arm3 = arm[3]
+    arm4 = arm[4]
+    arm5 = arm[5]
+    arm6 = arm[6]
+    x0 = (1/2)*q3d**2
+    x1 = m1 + m2
+    x2 = m2*q8d
+    x3 = math.cos(q7)
+    x4 = m2*q6d
+    x5 = m2*q5d
+    x6 = math.sin(q7)
+    x7 = q6*x6
+    x8 = q5 + q7
+    x9 = math.sin(x8)
+    x10 = m2*q1d
+    x11 = math.cos(x8)
+    x12 = m2*q2d
+    x13 = math.sin(q5)
+    x14 = math.cos(q5)
+    x15 = q8*x6
+    x16 = m2*q7d
+    x17 = q8*x11
+    x18 = q6*x14 + x17
+    x19 = q8*x9
+    x20 = q6*x13
+    x21 = x19 + x20
+    x22 = -x15*x4
+    x23 = I2 + m2*q8**2
+    x24 = m2*q6*q8*x3
+    x25 = x23 + x24
+    x26 = gravity*m2
+    x27 = x13*x3
+    x28 = q8*x26
+    x29 = x14*x6
+    return (1/2)*arm0*q1d**2 + (1/2)*arm1*q2d**2 + arm2*x0 + (1/2)*arm3*q5d**2 + (1/2)*arm4*q6d**2 + (1/2)*arm5*q7d**2 + (1/2)*arm6*q8d**2 + (1/2)*q1d*(q1d*x1 + x13*x4 + x16*x17 + x18*x5 + x2*x9) + (1/2)*q2d*(q2d*x1 + x11*x2 + x14*x4 - x16*x19 - x21*x5) + (1/2)*q5d*(q5d*(m2*q6**2 + x23 + 2*x24) + q7d*x25 + x10*x18 - x12*x21 + x2*x7 + x22) + (1/2)*q6d*(x10*x13 + x12*x14 - x15*x16 - x15*x5 + x2*x3 + x4) + (1/2)*q7d*(q5d*x25 + q7d*x23 + x10*x17 - x12*x19 + x22) + (1/2)*q8d*(x10*x9 + x11*x12 + x2 + x3*x4 + x5*x7) + x0*x1, a4*x26 + gravity*m1*q1 - q1*w0_0 + q1*x26 - w0_1*(a4 + q1 + q8*(x27 + x29) + x20) + x20*x26 + x27*x28 + x28*x29
+
+
+@numba.njit(cache=True, error_model="numpy")
 def potential(q, p):
     """Gravitational potential energy P(q), J."""
     q1 = q[0]
@@ -547,7 +1224,7 @@ def potential(q, p):
     return a4*x0 + gravity*m1*q1 + q1*x0 + q6*x1 + q8*x0*math.sin(q7)*math.cos(q5) + q8*x1*math.cos(q7)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def mass_positions(q, p, out):
     """World positions of the mass points, (n_masses, 3)."""
     q1 = q[0]
@@ -570,7 +1247,7 @@ def mass_positions(q, p, out):
     out[1, 2] = a4 + q1 + q6*x1 + q8*(x0*x2 + x1*x3)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def mass_jacobians(q, p, out):
     """Translational Jacobians of the mass points, (n_masses, 3, n)."""
     q5 = q[3]

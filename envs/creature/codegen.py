@@ -35,12 +35,14 @@ def _kernel(
     outputs: Sequence[tuple[str, sp.Expr]],
     sym: SymbolicDynamics,
     scalar: bool = False,
+    inputs: dict[sp.Symbol, str] | None = None,
 ) -> str:
+    """One numba kernel: reads q, qd, p (and ``inputs``: symbol -> source), cse, writes ``outputs``."""
     printer = _Printer()
     exprs = [e for _, e in outputs]
     subexprs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("x"), order="canonical")
     used = set().union(*(e.free_symbols for e in exprs)) if exprs else set()
-    lines = ["@numba.njit(cache=True)", f"def {name}({args}):", f'    """{doc}"""']
+    lines = ["@numba.njit(cache=True, error_model=\"numpy\")", f"def {name}({args}):", f'    """{doc}"""']
     for k, s in enumerate(sym.q):
         if s in used:
             lines.append(f"    {s.name} = q[{k}]")
@@ -50,36 +52,79 @@ def _kernel(
     for k, s in enumerate(sym.params.values()):
         if s in used:
             lines.append(f"    {s.name} = p[{k}]")
+    for s, src in (inputs or {}).items():
+        if s in used:
+            lines.append(f"    {s.name} = {src}")
     for lhs, rhs in subexprs:
         lines.append(f"    {lhs} = {printer.doprint(rhs)}")
     if scalar:
-        lines.append(f"    return {printer.doprint(reduced[0])}")
+        lines.append(f"    return {', '.join(printer.doprint(r) for r in reduced)}")
     else:
         for (target, _), rhs in zip(outputs, reduced, strict=True):
             lines.append(f"    {target} = {printer.doprint(sp.sympify(rhs))}")
     return "\n".join(lines) + "\n"
 
 
-def _forward_dynamics_kernel(sym: SymbolicDynamics) -> str:
+def _water_symbols(sym: SymbolicDynamics) -> tuple[list[tuple[sp.Symbol, sp.Symbol, sp.Symbol]], dict]:
+    """Per mass point: buoyancy force, linear and quadratic drag symbols, read from w (3, n_masses)."""
+    syms, inputs = [], {}
+    for b in range(len(sym.mass_positions)):
+        trio = tuple(sp.Symbol(f"w{r}_{b}", real=True) for r in range(3))
+        syms.append(trio)
+        inputs.update({t: f"w[{r}, {b}]" for r, t in enumerate(trio)})
+    return syms, inputs
+
+
+def water_force_expr(sym: SymbolicDynamics) -> sp.Matrix:
+    """Generalized buoyancy + drag force: sum_b J_b^T (buoy_b e_z - (lin_b + quad_b |v_b|) v_b)."""
+    qd = sp.Matrix(sym.qd)
+    total = sp.zeros(len(sym.q), 1)
+    for J, (wb, wl, wq) in zip(sym.mass_jacobians, _water_symbols(sym)[0], strict=True):
+        v = J * qd
+        speed = sp.sqrt(sum(c**2 for c in v))
+        F = -(wl + wq * speed) * v + sp.Matrix([0, 0, wb])
+        total += J.T * F
+    return total
+
+
+def _forward_dynamics_kernel(sym: SymbolicDynamics, locked: bool = False, wet: bool = False) -> str:
     """Fused D, C qd + g and a straight-line LDL^T solve that skips D's structural zeros.
 
     The symbolic D tells which entries are identically zero; the factorization below tracks fill-in at
-    generation time, so the generated solve does only the arithmetic this robot needs.
+    generation time, so the generated solve does only the arithmetic this robot needs. ``locked`` emits
+    the variant that holds the coordinates flagged in ``lock`` still: their rows and columns of D become
+    the identity and their right-hand side zero, so the same solve gives the reduced system's answer.
+    ``wet`` adds buoyancy and drag (parameters w (3, n_masses)) into the same common subexpressions.
     """
     n = len(sym.q)
     bias = sym.C * sp.Matrix(sym.qd) + sym.g
+    inputs = {}
+    if wet:
+        bias = bias - water_force_expr(sym)
+        inputs = _water_symbols(sym)[1]
     nz = {(i, j) for i in range(n) for j in range(n) if sym.D[i, j] != 0}
     upper = [(i, j) for i in range(n) for j in range(i, n) if (i, j) in nz]
     outputs = [(f"d{i}_{j}", sym.D[i, j]) for i, j in upper] + [(f"h{i}", bias[i]) for i in range(n)]
-    body = _kernel("_fd_terms", "q, qd, p", "", outputs, sym).splitlines()[3:]  # reuse cse + printing
+    body = _kernel("_fd_terms", "q, qd, p", "", outputs, sym, inputs=inputs).splitlines()[3:]  # body only: cse + printing
+    name = "forward_dynamics" + ("_wet" if wet else "") + ("_locked" if locked else "")
+    args = "q, qd, tau, p, arm, " + ("w, " if wet else "") + ("lock, " if locked else "") + "out"
+    extra = (" Buoyancy and drag included." if wet else "") + (
+        " Coordinates with lock[i] get qdd_i = 0." if locked else "")
     lines = [
-        "@numba.njit(cache=True)",
-        "def forward_dynamics(q, qd, tau, p, arm, out):",
-        '    """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite."""',
+        "@numba.njit(cache=True, error_model=\"numpy\")",
+        f"def {name}({args}):",
+        f'    """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite.{extra}"""',
         *body,
     ]
     for i in range(n):
         lines.append(f"    d{i}_{i} += arm[{i}]")
+    if locked:
+        for i in range(n):
+            lines.append(f"    if lock[{i}]:")
+            for a, b in upper:
+                if i in (a, b):
+                    lines.append(f"        d{a}_{b} = {'1.0' if a == b else '0.0'}")
+            lines.append(f"        h{i} = tau[{i}]")
     lower: set[tuple[int, int]] = set()  # structurally non-zero L[i, k], i > k
     for j in range(n):
         terms = "".join(f" - L{j}_{k} * L{j}_{k} * D{k}" for k in range(j) if (j, k) in lower)
@@ -104,6 +149,21 @@ def _forward_dynamics_kernel(sym: SymbolicDynamics) -> str:
         lines.append(f"    out[{i}] = x{i}")
     lines.append("    return True")
     return "\n".join(lines) + "\n"
+
+
+def _energy_kernel(sym: SymbolicDynamics) -> str:
+    """Kinetic (1/2 qd^T (D + diag(arm)) qd) and potential (gravity + buoyancy, -buoy_b z_b) energy, J."""
+    n = len(sym.q)
+    qd = sp.Matrix(sym.qd)
+    arm = [sp.Symbol(f"arm{i}", real=True) for i in range(n)]
+    kinetic = sp.Rational(1, 2) * ((qd.T * sym.D * qd)[0, 0] + sum(a * v**2 for a, v in zip(arm, sym.qd,
+                                                                                        strict=True)))
+    water_syms, inputs = _water_symbols(sym)
+    potential = sym.potential - sum(wb * pos[2] for (wb, _, _), pos in zip(water_syms, sym.mass_positions,
+                                                                           strict=True))
+    inputs.update({a: f"arm[{i}]" for i, a in enumerate(arm)})
+    return _kernel("energy", "q, qd, p, arm, w", "(kinetic, potential) energy, J; buoyancy's potential via w.",
+                   [("", kinetic), ("", potential)], sym, scalar=True, inputs=inputs)
 
 
 def _matrix_outputs(M: sp.Matrix, target: str = "out") -> list[tuple[str, sp.Expr]]:
@@ -156,6 +216,10 @@ COORDINATES = {tuple(s.name for s in sym.q)!r}
                 _vector_outputs(sym.g), sym),
         _kernel("bias", "q, qd, p, out", "C(q, qd) qd + g(q), (n,).", _vector_outputs(bias), sym),
         _forward_dynamics_kernel(sym),
+        _forward_dynamics_kernel(sym, locked=True),
+        _forward_dynamics_kernel(sym, wet=True),
+        _forward_dynamics_kernel(sym, locked=True, wet=True),
+        _energy_kernel(sym),
         _kernel("potential", "q, p", "Gravitational potential energy P(q), J.",
                 [("", sym.potential)], sym, scalar=True),
         _kernel("mass_positions", "q, p, out", "World positions of the mass points, (n_masses, 3).",

@@ -30,8 +30,8 @@ def _all_finite(x: np.ndarray) -> bool:
 
 
 @numba.njit(cache=True)
-def cholesky_solve(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
-    """Solve A x = b for symmetric positive definite A (overwritten by its factor). False if not PD."""
+def cholesky_factor(A: np.ndarray) -> bool:
+    """In-place Cholesky factor (lower triangle) of symmetric positive definite A. False if not PD."""
     n = A.shape[0]
     for j in range(n):
         s = A[j, j]
@@ -47,6 +47,13 @@ def cholesky_solve(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
             for k in range(j):
                 s -= A[i, k] * A[j, k]
             A[i, j] = s / ljj
+    return True
+
+
+@numba.njit(cache=True)
+def cholesky_back(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:
+    """Solve L L^T x = b with the factor from `cholesky_factor`."""
+    n = A.shape[0]
     for i in range(n):
         s = b[i]
         for k in range(i):
@@ -57,6 +64,14 @@ def cholesky_solve(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
         for k in range(i + 1, n):
             s -= A[k, i] * x[k]
         x[i] = s / A[i, i]
+
+
+@numba.njit(cache=True)
+def cholesky_solve(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
+    """Solve A x = b for symmetric positive definite A (overwritten by its factor). False if not PD."""
+    if not cholesky_factor(A):
+        return False
+    cholesky_back(A, b, x)
     return True
 
 
@@ -92,27 +107,13 @@ def water_force(q, qd, p, w, jac, out) -> None:
 
 @numba.njit(cache=True)
 def accel(q, qd, tau, p, arm, w, water, h, f, jac, out) -> bool:
-    """qdd = D^-1 (tau + Q_water - C qd - g) by the generated sparse LDL^T. False if D is singular."""
+    """qdd = D^-1 (tau + Q_water - C qd - g) by the generated sparse LDL^T. False if D is singular.
+
+    h, f, jac are unused work buffers (kept so callers need not change when the kernels do).
+    """
     if water:
-        water_force(q, qd, p, w, jac, f)
-        for i in range(N):
-            h[i] = tau[i] + f[i]
-        return gen.forward_dynamics(q, qd, h, p, arm, out)
+        return gen.forward_dynamics_wet(q, qd, tau, p, arm, w, out)
     return gen.forward_dynamics(q, qd, tau, p, arm, out)
-
-
-@numba.njit(cache=True)
-def _rhs(q, qd, tau, p, arm, w, water, D, h, f, jac) -> None:
-    """Fill D (with armature) and h = tau + Q_water - C qd - g."""
-    inertia(q, p, arm, D)
-    gen.bias(q, qd, p, h)
-    if water:
-        water_force(q, qd, p, w, jac, f)
-        for i in range(N):
-            h[i] = tau[i] + f[i] - h[i]
-    else:
-        for i in range(N):
-            h[i] = tau[i] - h[i]
 
 
 @numba.njit(cache=True)
@@ -123,31 +124,20 @@ def locked_accel(q, qd, tau, p, arm, w, water, lock, D, h, f, jac, out) -> bool:
         any_lock |= lock[i]
     if not any_lock:
         return accel(q, qd, tau, p, arm, w, water, h, f, jac, out)
-    _rhs(q, qd, tau, p, arm, w, water, D, h, f, jac)
-    for i in range(N):
-        if lock[i]:
-            for k in range(N):
-                D[i, k] = 0.0
-                D[k, i] = 0.0
-            D[i, i] = 1.0
-            h[i] = 0.0
-    return cholesky_solve(D, h, out)
+    if water:
+        return gen.forward_dynamics_wet_locked(q, qd, tau, p, arm, w, lock, out)
+    return gen.forward_dynamics_locked(q, qd, tau, p, arm, lock, out)
 
 
 @numba.njit(cache=True)
 def kinetic_potential(q, qd, p, arm, w, water, D, pos):
     """(kinetic, potential) energy in J; the potential includes buoyancy's when water is on."""
-    inertia(q, p, arm, D)
-    k = 0.0
-    for i in range(N):
-        for j in range(N):
-            k += qd[i] * D[i, j] * qd[j]
-    e = gen.potential(q, p)
-    if water:
+    kin, pot = gen.energy(q, qd, p, arm, w)
+    if not water:  # take buoyancy's potential back out
         gen.mass_positions(q, p, pos)
         for b in range(NM):
-            e -= w[0, b] * pos[b, 2]
-    return 0.5 * k, e
+            pot += w[0, b] * pos[b, 2]
+    return kin, pot
 
 
 @numba.njit(cache=True)
@@ -197,18 +187,21 @@ def _enforce_limits(q, qd, lo, hi, p, arm, D, Minv, e) -> bool:
         return True
     for i in range(N):
         q[i] = min(max(q[i], lo[i]), hi[i])
-    # Minv = D(q)^-1, column by column (only on contact, so the cost is rare)
-    for c in range(N):
-        for i in range(N):
-            e[i] = 1.0 if i == c else 0.0
-        inertia(q, p, arm, D)
-        if not cholesky_solve(D, e, Minv[:, c]):
-            return False
-    # Plastic impulse along each blocked coordinate: afterwards qd_i = 0, and the kinetic energy dropped
-    # by qd_i^2 / (2 Minv_ii). Gauss-Seidel passes settle coupled contacts.
+    inertia(q, p, arm, D)
+    if not cholesky_factor(D):
+        return False
+    # Plastic impulse along each blocked coordinate i: dqd = -(qd_i / Minv_ii) Minv e_i, after which qd_i = 0
+    # and the kinetic energy dropped by qd_i^2 / (2 Minv_ii). Gauss-Seidel passes settle coupled contacts.
+    # Minv e_i comes from the one factorization, for the blocked columns only.
+    have = np.zeros(N, dtype=np.bool_)
     for _ in range(4):
         for i in range(N):
             if (q[i] <= lo[i] and qd[i] < 0.0) or (q[i] >= hi[i] and qd[i] > 0.0):
+                if not have[i]:
+                    for k in range(N):
+                        e[k] = 1.0 if k == i else 0.0
+                    cholesky_back(D, e, Minv[:, i])
+                    have[i] = True
                 lam = qd[i] / Minv[i, i]
                 for k in range(N):
                     qd[k] -= lam * Minv[k, i]
@@ -218,8 +211,11 @@ def _enforce_limits(q, qd, lo, hi, p, arm, D, Minv, e) -> bool:
 
 @numba.njit(cache=True)
 def _rk4(q0, v0, tau, p, arm, w, water, lock, hs, D, h, f, jac, k1, k2, k3, k4, qa, va, q, v) -> bool:
-    """One RK4 substep from (q0, v0) into (q, v), with the coordinates in ``lock`` held still."""
-    ok = locked_accel(q0, v0, tau, p, arm, w, water, lock, D, h, f, jac, k1)
+    """One RK4 substep from (q0, v0) into (q, v), with the coordinates in ``lock`` held still.
+
+    k1 must already hold the acceleration at (q0, v0) (with the same locks).
+    """
+    ok = True
     for i in range(N):
         qa[i] = q0[i] + 0.5 * hs * v0[i]
         va[i] = v0[i] + 0.5 * hs * k1[i]
@@ -240,8 +236,16 @@ def _rk4(q0, v0, tau, p, arm, w, water, lock, hs, D, h, f, jac, k1, k2, k3, k4, 
 
 
 @numba.njit(cache=True)
-def batch_integrate(Q, QD, TAU, p, arm, w, water, lo, hi, limits, dt, n_sub, Qout, QDout):
-    """Advance every state by dt with n_sub RK4 substeps, tau held constant.
+def make_work():
+    """Scratch buffers for `integrate_one` (allocate once per batch call, reuse for every state)."""
+    return (np.empty((N, N)), np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), np.empty((NM, 3, N)),
+            np.empty((NM, 3)), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
+            np.empty(N), np.empty(N), np.zeros(N, dtype=np.bool_))
+
+
+@numba.njit(cache=True)
+def integrate_one(q, v, tau, p, arm, w, water, lo, hi, limits, dt, n_sub, work) -> int:
+    """Advance one state (q, v) in place by dt with n_sub RK4 substeps, tau held constant. Returns a status.
 
     Joint limits (when ``limits``): a coordinate that starts a substep on its limit and would leave it is
     held there (its row and column drop out of D qdd = h) and the substep is redone if one left anyway;
@@ -251,72 +255,68 @@ def batch_integrate(Q, QD, TAU, p, arm, w, water, lo, hi, limits, dt, n_sub, Qou
     break that, so any excess is taken from the kinetic energy by scaling qd: the integrator never
     creates energy.
     """
-    D = np.empty((N, N))
-    Minv = np.empty((N, N))
-    h = np.empty(N)
-    f = np.empty(N)
-    e = np.empty(N)
-    jac = np.empty((NM, 3, N))
-    pos = np.empty((NM, 3))
-    k1 = np.empty(N)
-    k2 = np.empty(N)
-    k3 = np.empty(N)
-    k4 = np.empty(N)
-    qa = np.empty(N)
-    va = np.empty(N)
-    q0 = np.empty(N)
-    v0 = np.empty(N)
-    lock = np.zeros(N, dtype=np.bool_)
+    D, Minv, h, f, e, jac, pos, k1, k2, k3, k4, qa, va, q0, v0, lock = work
+    if not (_all_finite(q) and _all_finite(v) and _all_finite(tau)):
+        return NONFINITE
     hs = dt / n_sub
-    for b in range(Q.shape[0]):
-        if not (_all_finite(Q[b]) and _all_finite(QD[b]) and _all_finite(TAU[b])):
-            return NONFINITE, b
-        q = Qout[b]
-        v = QDout[b]
-        tau = TAU[b]
-        q[:] = Q[b]
-        v[:] = QD[b]
-        kin, pot = kinetic_potential(q, v, p, arm, w, water, D, pos)
-        for _ in range(n_sub):
-            e_start = kin + pot
-            q0[:] = q
-            v0[:] = v
-            lock[:] = False
-            ok = True
-            if limits:
-                ok &= accel(q0, v0, tau, p, arm, w, water, h, f, jac, k1)
-                for i in range(N):
-                    if (q0[i] <= lo[i] and v0[i] <= 0.0 and k1[i] < 0.0) or (
-                            q0[i] >= hi[i] and v0[i] >= 0.0 and k1[i] > 0.0):
-                        lock[i] = True
-                        v0[i] = 0.0
-            ok &= _rk4(q0, v0, tau, p, arm, w, water, lock, hs, D, h, f, jac, k1, k2, k3, k4, qa, va,
-                       q, v)
-            if limits:
-                redo = False
-                for i in range(N):
-                    if (q[i] < lo[i] and q0[i] <= lo[i]) or (q[i] > hi[i] and q0[i] >= hi[i]):
-                        lock[i] = True  # started on the limit and left it: hold it instead
-                        v0[i] = 0.0
-                        redo = True
-                if redo:
-                    ok &= _rk4(q0, v0, tau, p, arm, w, water, lock, hs, D, h, f, jac, k1, k2, k3, k4,
-                               qa, va, q, v)
-                ok &= _enforce_limits(q, v, lo, hi, p, arm, D, Minv, e)
-            if not ok:
-                return SINGULAR, b
-            if not (_all_finite(q) and _all_finite(v)):
-                return NONFINITE, b
-            work = 0.0
+    kin, pot = kinetic_potential(q, v, p, arm, w, water, D, pos)
+    for _ in range(n_sub):
+        e_start = kin + pot
+        for i in range(N):  # explicit loops: numba's slice assignment costs ~30 ns a call here
+            q0[i] = q[i]
+            v0[i] = v[i]
+            lock[i] = False
+        ok = accel(q0, v0, tau, p, arm, w, water, h, f, jac, k1)
+        if limits:
+            any_lock = False
             for i in range(N):
-                work += tau[i] * (q[i] - q0[i])
-            kin, pot = kinetic_potential(q, v, p, arm, w, water, D, pos)
-            excess = kin + pot - (e_start + work)
-            if excess > 0.0:
-                scale = math.sqrt((kin - excess) / kin) if kin > excess else 0.0
-                for i in range(N):
-                    v[i] *= scale
-                kin *= scale * scale
+                if (q0[i] <= lo[i] and v0[i] <= 0.0 and k1[i] < 0.0) or (
+                        q0[i] >= hi[i] and v0[i] >= 0.0 and k1[i] > 0.0):
+                    lock[i] = True
+                    v0[i] = 0.0
+                    any_lock = True
+            if any_lock:
+                ok &= locked_accel(q0, v0, tau, p, arm, w, water, lock, D, h, f, jac, k1)
+        ok &= _rk4(q0, v0, tau, p, arm, w, water, lock, hs, D, h, f, jac, k1, k2, k3, k4, qa, va, q, v)
+        if limits:
+            redo = False
+            for i in range(N):
+                if (q[i] < lo[i] and q0[i] <= lo[i]) or (q[i] > hi[i] and q0[i] >= hi[i]):
+                    lock[i] = True  # started on the limit and left it: hold it instead
+                    v0[i] = 0.0
+                    redo = True
+            if redo:
+                ok &= locked_accel(q0, v0, tau, p, arm, w, water, lock, D, h, f, jac, k1)
+                ok &= _rk4(q0, v0, tau, p, arm, w, water, lock, hs, D, h, f, jac, k1, k2, k3, k4, qa, va,
+                           q, v)
+            ok &= _enforce_limits(q, v, lo, hi, p, arm, D, Minv, e)
+        if not ok:
+            return SINGULAR
+        done = 0.0
+        for i in range(N):
+            done += tau[i] * (q[i] - q0[i])
+        kin, pot = kinetic_potential(q, v, p, arm, w, water, D, pos)
+        excess = kin + pot - (e_start + done)
+        if excess > 0.0:
+            scale = math.sqrt((kin - excess) / kin) if kin > excess else 0.0
+            for i in range(N):
+                v[i] *= scale
+            kin *= scale * scale
+    if not (_all_finite(q) and _all_finite(v)):
+        return NONFINITE
+    return OK
+
+
+@numba.njit(cache=True)
+def batch_integrate(Q, QD, TAU, p, arm, w, water, lo, hi, limits, dt, n_sub, Qout, QDout):
+    """`integrate_one` for every state: (Qout, QDout) = state after dt. Returns (status, batch index)."""
+    work = make_work()
+    for b in range(Q.shape[0]):
+        Qout[b] = Q[b]
+        QDout[b] = QD[b]
+        status = integrate_one(Qout[b], QDout[b], TAU[b], p, arm, w, water, lo, hi, limits, dt, n_sub, work)
+        if status != OK:
+            return status, b
     return OK, -1
 
 

@@ -83,20 +83,17 @@ def capture_one(pos, vel, alive, tip0, tip1, dt, radius, caught, closest):
     `move_one`), and remove the live insects it brought within ``radius``. Returns how many."""
     n = 0
     for k in range(pos.shape[0]):
-        r0 = np.empty(3)
-        dr = np.empty(3)
-        for i in range(3):
-            r0[i] = pos[k, i] - vel[k, i] * dt - tip0[i]
-            dr[i] = vel[k, i] * dt - (tip1[i] - tip0[i])
-        den = dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]
+        r0x = pos[k, 0] - vel[k, 0] * dt - tip0[0]
+        r0y = pos[k, 1] - vel[k, 1] * dt - tip0[1]
+        r0z = pos[k, 2] - vel[k, 2] * dt - tip0[2]
+        drx = vel[k, 0] * dt - (tip1[0] - tip0[0])
+        dry = vel[k, 1] * dt - (tip1[1] - tip0[1])
+        drz = vel[k, 2] * dt - (tip1[2] - tip0[2])
+        den = drx * drx + dry * dry + drz * drz
         s = 0.0
         if den > 0.0:
-            s = min(max(-(r0[0] * dr[0] + r0[1] * dr[1] + r0[2] * dr[2]) / den, 0.0), 1.0)
-        d2 = 0.0
-        for i in range(3):
-            x = r0[i] + s * dr[i]
-            d2 += x * x
-        closest[k] = math.sqrt(d2)
+            s = min(max(-(r0x * drx + r0y * dry + r0z * drz) / den, 0.0), 1.0)
+        closest[k] = math.sqrt((r0x + s * drx) ** 2 + (r0y + s * dry) ** 2 + (r0z + s * drz) ** 2)
         caught[k] = alive[k] and closest[k] <= radius
         if caught[k]:
             alive[k] = False

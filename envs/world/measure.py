@@ -48,11 +48,16 @@ def _measure_batch(eyes, pts, alive, noise, quantize, n, refract, f, c, size, uv
 def pixel_noise(rng: np.random.Generator | Sequence[np.random.Generator], shape: tuple[int, ...],
                 sigma: float) -> np.ndarray:
     """Gaussian pixel noise (B, K, 4): from one Generator, or one Generator per env (row b from rng[b])."""
+    out = np.zeros(shape)
     if sigma == 0:
-        return np.zeros(shape)
+        return out
     if isinstance(rng, np.random.Generator):
-        return rng.normal(0.0, sigma, size=shape)
-    return np.stack([g.normal(0.0, sigma, size=shape[1:]) for g in rng])
+        rng.standard_normal(out=out)
+    else:
+        for b, g in enumerate(rng):
+            g.standard_normal(out=out[b])
+    out *= sigma
+    return out
 
 
 def measure(rng: np.random.Generator | Sequence[np.random.Generator], head: np.ndarray,

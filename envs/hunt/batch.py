@@ -1,0 +1,157 @@
+"""`HuntBatch`: B envs' state and buffers around the fused core; the single and the vector env share it.
+
+Each env b draws from its own Generator (``rngs[b]``) in a fixed order: at reset its insects, then its start
+pose; pixel noise comes in blocks of `NOISE_BLOCK` frames, drawn when the block runs out and discarded at
+reset (one Generator call per 32 frames instead of one per frame). So a batch reproduces B separately
+seeded single envs exactly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import gymnasium as gym
+import numpy as np
+
+from envs.creature import CreatureModel
+from envs.world import InsectState, render_eyes, spawn
+
+from . import core
+from .config import HuntConfig
+
+NOISE_BLOCK = 32  # frames of pixel noise drawn per Generator call
+
+
+class HuntBatch:
+    def __init__(self, config: HuntConfig, n: int) -> None:
+        self.config = config
+        self.n = n
+        self.K = config.world.max_insects
+        self.model = CreatureModel(config.creature)
+        self.S = np.zeros(n, dtype=core.state_dtype(self.K))
+        self.P, self.L, self.theta = core.pack(config)
+        self.obs = np.zeros((n, core.obs_size(config)), dtype=np.float32)
+        self.rew = np.zeros((n, len(core.REWARD_TERMS)))
+        self._zero_noise = np.zeros((n, self.K, 4))
+        self._sigma = config.eye.pixel_noise
+        self._noise = np.zeros((n, NOISE_BLOCK, self.K, 4)) if self._sigma > 0 else None
+        self._noise_at = np.full(n, NOISE_BLOCK)  # next unused frame of each env's block
+        self._all = np.arange(n)
+        self._status = np.zeros(n, dtype=np.int64)
+        self.stats = self.S["stats"]  # a view: (n, len(STATS)), refreshed by every step and reset
+
+    # ------------------------------------------------------------------ spaces
+    def observation_space(self) -> gym.Space:
+        cfg = self.config
+        prop = gym.spaces.Box(-1.0, 1.0, (core.PROPRIO,), dtype=np.float32)
+        if cfg.obs_mode == "pixels":
+            S = cfg.eye.image_size
+            return gym.spaces.Dict({"eyes": gym.spaces.Box(0, 255, (2, S, S), dtype=np.uint8), "proprio": prop})
+        return gym.spaces.Box(-1.0, 1.0, (core.obs_size(cfg),), dtype=np.float32)
+
+    @staticmethod
+    def action_space() -> gym.spaces.Box:
+        return gym.spaces.Box(-1.0, 1.0, (7,), dtype=np.float32)
+
+    # ------------------------------------------------------------------ dynamics
+    def reset(self, idx: Sequence[int], rngs: Sequence[np.random.Generator]) -> None:
+        """Reset the envs ``idx``, env idx[i] drawing from rngs[i]."""
+        w, lo, hi = self.config.world, self.L[2], self.L[3]
+        for b, rng in zip(idx, rngs, strict=True):
+            ins = spawn(rng, w, 1)
+            s = self.S[b:b + 1]
+            s[0] = np.zeros((), dtype=self.S.dtype)
+            s["pos"], s["vel"], s["alive"], s["spawned"] = ins.pos, ins.vel, ins.alive, ins.n_spawned
+            q = np.zeros(7)
+            q[0] = rng.uniform(lo[0], hi[0])
+            q[1:3] = rng.uniform(-w.arena_half_width, w.arena_half_width, size=2)
+            q[3] = np.pi / 2
+            s["q"] = q
+            s["first_capture_t"] = -1
+            self.rew[b] = 0.0
+            self._noise_at[b] = NOISE_BLOCK  # a fresh episode starts a fresh block
+            noise = self._next_noise(np.array([b]), [rng])
+            core.observe(s, noise, self.P, self.L, self.theta, self.obs[b:b + 1])
+
+    def _next_noise(self, idx: np.ndarray, rngs: Sequence[np.random.Generator]) -> np.ndarray:
+        """This frame's pixel noise (len(idx), K, 4) for envs idx, env idx[i] drawing from rngs[i]."""
+        if self._noise is None:
+            return self._zero_noise[:len(idx)]
+        if len(idx) == 1:  # the single env's path, without fancy indexing
+            b = int(idx[0])
+            at = int(self._noise_at[b])
+            if at >= NOISE_BLOCK:
+                rngs[0].standard_normal(out=self._noise[b])
+                self._noise[b] *= self._sigma
+                at = 0
+            self._noise_at[b] = at + 1
+            return self._noise[b, at][None]
+        at = self._noise_at[idx]
+        for i in np.flatnonzero(at >= NOISE_BLOCK):
+            rngs[i].standard_normal(out=self._noise[idx[i]])
+            self._noise[idx[i]] *= self._sigma
+            at[i] = 0
+        self._noise_at[idx] = at + 1
+        return self._noise[idx, at]
+
+    def step(self, actions: np.ndarray, rngs: Sequence[np.random.Generator],
+             active: np.ndarray | None = None) -> None:
+        """Step the envs (all, or those where ``active``); results land in obs / rew / S.
+
+        ``actions`` (n, 7) float64; the kernel clips it and rejects NaN/inf.
+        """
+        if active is None or active.all():
+            noise = self._next_noise(self._all, rngs)
+            self._run(self.S, actions, noise, self.obs, self.rew)
+            return
+        idx = np.flatnonzero(active)
+        S, obs, rew = self.S[idx], self.obs[idx], self.rew[idx]
+        noise = self._next_noise(idx, [rngs[i] for i in idx])
+        self._run(S, np.ascontiguousarray(actions[idx]), noise, obs, rew)
+        self.S[idx], self.obs[idx], self.rew[idx] = S, obs, rew
+
+    def _run(self, S, actions, noise, obs, rew) -> None:
+        status, b = core.step(S, actions, noise, self.P, self.L, self.theta, obs, rew, self._status[:len(S)])
+        if status == 0:
+            return
+        if not np.isfinite(actions[b]).all():
+            raise ValueError(f"action contains NaN or inf (env {b}): {actions[b].tolist()}")
+        raise ValueError(f"physics failed in env {b} (status {status}): state q = {S[b]['q'].tolist()}")
+
+    # ------------------------------------------------------------------ views
+    def terminated(self) -> np.ndarray:
+        """Every insect is caught or lost: nothing left to hunt."""
+        return self.S["left"] == 0
+
+    def observations(self, idx: slice | np.ndarray = slice(None)):
+        """Observations of the envs ``idx`` in the configured mode (float32 / Dict for pixels)."""
+        obs = self.obs[idx].copy()
+        if self.config.obs_mode != "pixels":
+            return obs
+        S = self.S[idx]
+        ins = InsectState(S["pos"], S["vel"], S["alive"].astype(bool), S["spawned"])
+        head = self.head_positions(S["q"])
+        return {"eyes": render_eyes(head, ins, self.config.world, self.config.eye), "proprio": obs}
+
+    def head_positions(self, q: np.ndarray) -> np.ndarray:
+        body = self.model.mass_points(q)[0][..., 0, :]
+        return body + np.array([0.0, 0.0, self.config.creature.a4])
+
+    def infos(self, idx: slice | np.ndarray = slice(None)) -> dict[str, np.ndarray]:
+        S, rew = self.S[idx], self.rew[idx]
+        info = {name: rew[:, i].copy() for i, name in enumerate(core.REWARD_TERMS)}
+        info.update(
+            captures=S["captures"].copy(), insects_spawned=S["spawned"].copy(), insects_left=S["left"].copy(),
+            insects_lost=S["lost"].copy(), is_success=S["captures"] == S["spawned"], energy=S["energy"].copy(),
+            first_capture_step=S["first_capture_t"].copy(),
+        )
+        return info
+
+    def info_one(self, b: int) -> dict[str, float | int | bool]:
+        """The same as `infos` for one env, as Python scalars (the single env's fast path)."""
+        info = dict(zip(core.REWARD_TERMS, self.rew[b].tolist(), strict=True))
+        captures, spawned, left, lost, energy, first, _ = self.stats[b].tolist()
+        info.update(captures=int(captures), insects_spawned=int(spawned), insects_left=int(left),
+                    insects_lost=int(lost), is_success=captures == spawned, energy=energy,
+                    first_capture_step=int(first))
+        return info

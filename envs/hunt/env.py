@@ -1,0 +1,124 @@
+"""`HuntingEnv`: the amphibious hunter as a gymnasium environment. Documentation: docs/env.md."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from .batch import HuntBatch
+from .config import HuntConfig
+
+
+class HuntingEnv(gym.Env):
+    """An amphibious creature under water hunts insects above it with its tongue.
+
+    ## Description
+    The seed report's creature (7 coordinates: body heave/surge/sway, jaw pitch/extension, tongue
+    pitch/length; Lagrange-Euler dynamics with buoyancy and drag) sees insects through two upward-looking
+    eyes, through the refracting water surface. Catch every insect with the sticky tongue tip.
+
+    ## Action Space
+    ``Box(-1, 1, (7,))``. ``action_mode="torque"``: generalized forces, times the actuator limits
+    ``tau_limit`` (N or N m). ``"velocity"``: joint-velocity targets, times ``velocity_limit``, tracked by
+    a computed-torque loop tau = D(q) K_v (qd* - qd) + C qd + g (clipped to ``tau_limit``). Out-of-bound
+    actions are clipped; NaN/inf or a wrong shape raise ValueError.
+
+    ## Observation Space
+    ``obs_mode="features"`` (default): K slots nearest first (by stereo range), each uL, vL, uR, vR in
+    [-1, 1] (pixels relative to the image centre), their optical flows (image widths per second, clipped
+    to [-1, 1]) and a visible flag; then q (scaled to its limits), qd (over ``velocity_limit``), strike
+    active, strike caught. ``"pixels"``: Dict(eyes: (2, S, S) uint8, proprio: the last 16 values).
+    ``"state"``: true insect positions/velocities (normalized, nearest first) + proprio, for upper bounds.
+
+    ## Rewards
+    +``w_capture`` per insect caught; shaping (``reward_mode="shaped"``): ``w_approach`` (gamma Phi' - Phi)
+    with Phi = -distance(tip, nearest live insect) in m, -``w_energy`` x actuator work (J), and -``w_miss``
+    per strike (tongue out past ``strike_threshold`` and back) that caught nothing. ``"sparse"``: captures
+    only. Each term is in ``info``, with captures, insects_spawned, insects_left, is_success and energy (J).
+
+    ## Starting State
+    Body at a uniform position over the arena, uniform depth in the band, jaw and tongue in and pointing
+    up, at rest. Insects uniform in the arena and height band (see `envs.world`).
+
+    ## Episode End
+    Terminated when no insect is left (all caught, or lost out of the arena); truncated by the registered
+    time limit (easy 500, standard 1000, hard 1500 steps of 0.02 s).
+
+    ## Arguments
+    ``scenario`` ("easy", "standard", "hard"), ``render_mode`` ("rgb_array", "human"), and any parameter
+    of `HuntConfig`, `WorldParams` or `EyeParams` by name.
+
+    ## Version History
+    * v0: initial release.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
+
+    def __init__(self, scenario: str = "standard", render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.config = HuntConfig.from_kwargs(scenario, **kwargs)
+        self.scenario = scenario
+        self.render_mode = render_mode
+        self._batch = HuntBatch(self.config, 1)
+        self.observation_space = self._batch.observation_space()
+        self.action_space = self._batch.action_space()
+        self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.config.control_dt))}
+        self._viewer = None
+        self._action = np.zeros((1, 7))
+        self._rngs: list[np.random.Generator] = []
+
+    @property
+    def state(self) -> np.void:
+        """The env's full state record (q, qd, insects, ...), for debugging and oracles."""
+        return self._batch.S[0]
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._rngs = [self.np_random]
+        self._batch.reset([0], self._rngs)
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), self._info()
+
+    def step(self, action):
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (7,):
+            raise ValueError(f"action must have shape (7,), got {action.shape}")
+        self._action[0] = action
+        self._batch.step(self._action, self._rngs)
+        stats = self._batch.stats[0]
+        terminated = bool(stats[2] == 0)  # insects_left
+        reward = float(stats[6])
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), reward, terminated, False, self._info()
+
+    def _obs(self):
+        if self.config.obs_mode != "pixels":
+            return self._batch.obs[0].copy()
+        return {k: v[0] for k, v in self._batch.observations(slice(0, 1)).items()}
+
+    def _info(self) -> dict[str, Any]:
+        return self._batch.info_one(0)
+
+    def render(self):
+        from .render_scene import SceneViewer, render_frame
+
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        frame = render_frame(self._batch, 0)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._viewer is None:
+            self._viewer = SceneViewer(frame.shape[1], frame.shape[0], self.metadata["render_fps"])
+        self._viewer.show(frame)
+        return None
+
+    def close(self) -> None:
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None

@@ -1,0 +1,129 @@
+"""`HuntingVectorEnv`: N hunts in one fused numba step (gymnasium's ``vector_entry_point``).
+
+It reproduces a `gymnasium.vector.SyncVectorEnv` of N `HuntingEnv` (each under its registered TimeLimit)
+step for step: the same per-env seeding (seed + i), the same draws in the same order, and gymnasium 1.x's
+next-step autoreset (the step after an episode ends resets that env, returning reward 0). ``SAME_STEP``
+autoreset is available too (the SB3 adapter uses it); final observations then come in
+``info["final_obs"]`` / ``info["final_info"]``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .batch import HuntBatch
+from .config import HuntConfig
+
+
+class HuntingVectorEnv(VectorEnv):
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50, "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, scenario: str = "standard", max_episode_steps: int | None = None,
+                 render_mode: str | None = None, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+                 **kwargs: Any) -> None:
+        if not (isinstance(num_envs, int) and num_envs >= 1):
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if max_episode_steps is not None and not (isinstance(max_episode_steps, int) and max_episode_steps >= 1):
+            raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        mode = AutoresetMode(autoreset_mode)
+        if mode == AutoresetMode.DISABLED:
+            raise ValueError("autoreset_mode must be NEXT_STEP or SAME_STEP")
+        self.config = HuntConfig.from_kwargs(scenario, **kwargs)
+        self.num_envs = num_envs
+        self.max_episode_steps = max_episode_steps
+        self.render_mode = render_mode
+        self.autoreset_mode = mode
+        self.metadata = {**self.metadata, "autoreset_mode": mode,
+                         "render_fps": int(round(1.0 / self.config.control_dt))}
+        self._batch = HuntBatch(self.config, num_envs)
+        self.single_observation_space = self._batch.observation_space()
+        self.single_action_space = self._batch.action_space()
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self._rngs = [seeding.np_random(None)[0] for _ in range(num_envs)]
+        self._autoreset = np.zeros(num_envs, dtype=bool)
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
+        if seed is None:
+            seeds = [None] * self.num_envs
+        elif isinstance(seed, int | np.integer):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed list needs {self.num_envs} entries, got {len(seeds)}")
+        mask = np.ones(self.num_envs, dtype=bool)
+        if options is not None and "reset_mask" in options:
+            mask = np.asarray(options["reset_mask"], dtype=bool)
+            if mask.shape != (self.num_envs,) or not mask.any():
+                raise ValueError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},) "
+                                 "with at least one True")
+        idx = np.flatnonzero(mask)
+        for i in idx:  # like gymnasium.Env.reset: a None seed keeps the env's Generator going
+            if seeds[i] is not None:
+                self._rngs[i] = seeding.np_random(seeds[i])[0]
+        self._batch.reset(idx, [self._rngs[i] for i in idx])
+        self._autoreset[idx] = False
+        return self._batch.observations(), self._info(idx)
+
+    def step(self, actions):
+        actions = np.asarray(actions, dtype=np.float64)
+        if actions.shape != (self.num_envs, 7):
+            raise ValueError(f"actions must have shape ({self.num_envs}, 7), got {actions.shape}")
+        reset_now = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
+        active = ~reset_now if reset_now is not None else np.ones(self.num_envs, dtype=bool)
+        if active.any():
+            self._batch.step(actions, self._rngs, active)
+        terminated = self._batch.terminated() & active
+        t = self._batch.S["t"]
+        truncated = (t >= self.max_episode_steps) & active if self.max_episode_steps else np.zeros_like(active)
+        reward = np.where(active, self._batch.S["reward"], 0.0)
+        info = self._info(np.arange(self.num_envs))
+        done = terminated | truncated
+        if reset_now is not None:
+            if reset_now.any():
+                idx = np.flatnonzero(reset_now)
+                self._batch.reset(idx, [self._rngs[i] for i in idx])
+                info = self._info(np.arange(self.num_envs))
+            self._autoreset = done
+            obs = self._batch.observations()
+        else:  # same step: report the final observation, then reset
+            if done.any():
+                idx = np.flatnonzero(done)
+                final_obs = self._batch.observations()
+                final_info = self._info(np.arange(self.num_envs))
+                self._batch.reset(idx, [self._rngs[i] for i in idx])
+                info = self._info(np.arange(self.num_envs))
+                info["final_obs"] = np.array([final_obs[i] if done[i] else None for i in range(self.num_envs)],
+                                             dtype=object) if not isinstance(final_obs, dict) else final_obs
+                info["_final_obs"] = done
+                info["final_info"] = final_info
+                info["_final_info"] = done
+            obs = self._batch.observations()
+        return obs, reward, terminated, truncated, info
+
+    def _info(self, idx: np.ndarray) -> dict[str, np.ndarray]:
+        info = self._batch.infos()
+        mask = np.zeros(self.num_envs, dtype=bool)
+        mask[idx] = True
+        out: dict[str, np.ndarray] = {}
+        for k, v in info.items():
+            out[k] = np.where(mask, v, np.zeros_like(v))
+            out[f"_{k}"] = mask.copy()
+        return out
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            gym.logger.warn("render() needs render_mode='rgb_array'")
+            return None
+        from .render_scene import render_frame
+
+        return tuple(render_frame(self._batch, b) for b in range(self.num_envs))
