@@ -105,7 +105,8 @@ def _forward_dynamics_kernel(sym: SymbolicDynamics, locked: bool = False, wet: b
     nz = {(i, j) for i in range(n) for j in range(n) if sym.D[i, j] != 0}
     upper = [(i, j) for i in range(n) for j in range(i, n) if (i, j) in nz]
     outputs = [(f"d{i}_{j}", sym.D[i, j]) for i, j in upper] + [(f"h{i}", bias[i]) for i in range(n)]
-    body = _kernel("_fd_terms", "q, qd, p", "", outputs, sym, inputs=inputs).splitlines()[3:]  # body only: cse + printing
+    # reuse _kernel's cse + printing, without its decorator, def and docstring lines
+    body = _kernel("_fd_terms", "q, qd, p", "", outputs, sym, inputs=inputs).splitlines()[3:]
     name = "forward_dynamics" + ("_wet" if wet else "") + ("_locked" if locked else "")
     args = "q, qd, tau, p, arm, " + ("w, " if wet else "") + ("lock, " if locked else "") + "out"
     extra = (" Buoyancy and drag included." if wet else "") + (
