@@ -39,7 +39,8 @@ class HuntConfig:
     physics_substeps: int = 1  # RK4 substeps per 20 ms step: a strike stays within 0.4 mm of 40 substeps
     tau_limit: tuple[float, ...] = TAU_LIMIT
     velocity_limit: tuple[float, ...] = VELOCITY_LIMIT
-    velocity_gain: float = 25.0  # 1/s, velocity mode's computed-torque loop
+    velocity_gain: float = 50.0  # 1/s, velocity mode's computed-torque loop
+    velocity_substeps: int = 10  # velocity mode: torque recomputed (and one RK4 substep) every 2 ms
     strike_threshold: float = 0.02  # m of tongue out that counts as a strike
     w_capture: float = 1.0  # per insect caught
     w_approach: float = 1.0  # per metre of potential gamma*Phi' - Phi, Phi = -distance(tip, nearest insect)
@@ -57,8 +58,10 @@ class HuntConfig:
                 raise ValueError(f"{n}.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if not (math.isfinite(self.control_dt) and self.control_dt > 0):
             raise ValueError(f"{n}.control_dt must be > 0 s, got {self.control_dt!r}")
-        if not (isinstance(self.physics_substeps, int) and self.physics_substeps >= 1):
-            raise ValueError(f"{n}.physics_substeps must be an integer >= 1, got {self.physics_substeps!r}")
+        for name in ("physics_substeps", "velocity_substeps"):
+            v = getattr(self, name)
+            if not (isinstance(v, int) and v >= 1):
+                raise ValueError(f"{n}.{name} must be an integer >= 1, got {v!r}")
         for name in ("tau_limit", "velocity_limit"):
             v = np.asarray(getattr(self, name), dtype=float)
             if v.shape != (7,) or not (np.isfinite(v).all() and (v > 0).all()):

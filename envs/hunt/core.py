@@ -30,7 +30,7 @@ PROPRIO = 16  # q (7), qd (7), strike active, strike caught
 # indices into the scalar parameter vector P
 (P_DT, P_NSUB, P_VEL_MODE, P_KV, P_REFRACT, P_NW, P_F, P_C, P_RES, P_BASE, P_EYE_H, P_QUANT, P_ARENA,
  P_HLO, P_HHI, P_LEAVE, P_CAPR, P_STRIKE, P_WCAP, P_WAPP, P_WEN, P_WMISS, P_GAMMA, P_SPARSE, P_OBS,
- P_WATER, P_VSCALE, P_NP) = range(28)
+ P_WATER, P_VSCALE, P_VSUB, P_NP) = range(29)
 OBS_FEATURES, OBS_PIXELS, OBS_STATE = 0.0, 1.0, 2.0
 
 # reward terms, in this order, in the (B, 4) reward array
@@ -77,6 +77,7 @@ def pack(cfg: HuntConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     P[P_OBS] = {"features": OBS_FEATURES, "pixels": OBS_PIXELS, "state": OBS_STATE}[cfg.obs_mode]
     P[P_WATER] = c.has_water
     P[P_VSCALE] = max(w.speed[1], w.climb_speed, 0.05)
+    P[P_VSUB] = cfg.velocity_substeps
     L = np.array([cfg.tau_limit, cfg.velocity_limit, c.q_lower, c.q_upper], dtype=np.float64)
     theta = CK.pack(c.rigid_vector(), np.asarray(c.armature, dtype=float), c.water_arrays())
     return P, L, theta
@@ -219,9 +220,29 @@ def observe(S, noise, P, L, theta, obs):
 
 
 @numba.njit(cache=True)
+def _computed_torque(q, qd, action, P, L, p, arm, w, D, h, jac, tau, scratch):
+    """tau = D(q) K_v (qd* - qd) + C qd + g - Q_water, clipped to the actuator limits (velocity mode).
+
+    The creature knows its own body in water: buoyancy, and the drag that matters for its light tongue.
+    """
+    CK.inertia(q, p, arm, D)
+    gen.bias(q, qd, p, h)
+    if P[P_WATER] > 0.5:
+        CK.water_force(q, qd, p, w, jac, scratch)
+        for i in range(N):
+            h[i] -= scratch[i]
+    for i in range(N):
+        acc = 0.0
+        for j in range(N):
+            target = min(max(action[j], -1.0), 1.0) * L[1, j]
+            acc += D[i, j] * P[P_KV] * (target - qd[j])
+        tau[i] = min(max(acc + h[i], -L[0, i]), L[0, i])
+
+
+@numba.njit(cache=True)
 def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -> int:
     """One env's control period (see `step`). Returns a creature-kernel status."""
-    D, h, tau, q_old, T, eyes, pos_buf, tip_old, lost, caught, closest = scratch
+    D, h, tau, q_old, T, eyes, pos_buf, tip_old, lost, caught, closest, jac = scratch
     K = noise.shape[0]
     dt = P[P_DT]
     nsub = int(P[P_NSUB])
@@ -231,28 +252,32 @@ def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -
     for i in range(N):
         if not math.isfinite(action[i]):
             return CK.NONFINITE
-    # action -> generalized force, within the actuator limits
+    # action -> generalized force, within the actuator limits, then physics
+    tip_old[:] = tip
+    q0 = q.copy()
+    e_step = 0.0
     if P[P_VEL_MODE] > 0.5:
-        CK.inertia(q, p, arm, D)
-        gen.bias(q, qd, p, h)
-        for i in range(N):
-            acc = 0.0
-            for j in range(N):
-                target = min(max(action[j], -1.0), 1.0) * L[1, j]
-                acc += D[i, j] * P[P_KV] * (target - qd[j])
-            tau[i] = min(max(acc + h[i], -L[0, i]), L[0, i])
+        # velocity mode: the computed-torque loop runs at its own rate, tau recomputed every 1/n_loop of
+        # the step (a 50 Hz zero-order hold is too slow for the featherweight tongue joints)
+        n_loop = int(P[P_VSUB])
+        for _ in range(n_loop):
+            _computed_torque(q, qd, action, P, L, p, arm, w, D, h, jac, tau, q_old)
+            q_old[:] = q
+            status = CK.integrate_one(q, qd, tau, p, arm, w, P[P_WATER] > 0.5, L[2], L[3], True, dt / n_loop,
+                                      1, work)
+            if status != CK.OK:
+                return status
+            for i in range(N):
+                e_step += abs(tau[i] * (q[i] - q_old[i]))
     else:
         for i in range(N):
             tau[i] = min(max(action[i], -1.0), 1.0) * L[0, i]
+        status = CK.integrate_one(q, qd, tau, p, arm, w, P[P_WATER] > 0.5, L[2], L[3], True, dt, nsub, work)
+        if status != CK.OK:
+            return status
+        for i in range(N):
+            e_step += abs(tau[i] * (q[i] - q0[i]))
     s.tau[:] = tau
-    q_old[:] = q
-    tip_old[:] = tip
-    status = CK.integrate_one(q, qd, tau, p, arm, w, P[P_WATER] > 0.5, L[2], L[3], True, dt, nsub, work)
-    if status != CK.OK:
-        return status
-    e_step = 0.0
-    for i in range(N):
-        e_step += abs(tau[i] * (q[i] - q_old[i]))
     s.energy += e_step
     gen.fk(q, p, T)
     for i in range(3):
@@ -303,7 +328,7 @@ def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -
 def _scratch(K):
     return (np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), np.empty((4, 4)), np.empty((2, 3)),
             np.empty((2, 3)), np.empty(3), np.empty(K, dtype=np.bool_), np.empty(K, dtype=np.bool_),
-            np.empty(K))
+            np.empty(K), np.empty((CK.NM, 3, N)))
 
 
 @numba.njit(cache=True)

@@ -22,7 +22,8 @@ class HuntingEnv(gym.Env):
     ## Action Space
     ``Box(-1, 1, (7,))``. ``action_mode="torque"``: generalized forces, times the actuator limits
     ``tau_limit`` (N or N m). ``"velocity"``: joint-velocity targets, times ``velocity_limit``, tracked by
-    a computed-torque loop tau = D(q) K_v (qd* - qd) + C qd + g (clipped to ``tau_limit``). Out-of-bound
+    a computed-torque loop tau = D(q) K_v (qd* - qd) + C qd + g - Q_water (buoyancy and drag), clipped to
+    ``tau_limit``. Out-of-bound
     actions are clipped; NaN/inf or a wrong shape raise ValueError.
 
     ## Observation Space

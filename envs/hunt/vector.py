@@ -102,8 +102,12 @@ class HuntingVectorEnv(VectorEnv):
                 final_info = self._info(np.arange(self.num_envs))
                 self._batch.reset(idx, [self._rngs[i] for i in idx])
                 info = self._info(np.arange(self.num_envs))
-                info["final_obs"] = np.array([final_obs[i] if done[i] else None for i in range(self.num_envs)],
-                                             dtype=object) if not isinstance(final_obs, dict) else final_obs
+                if isinstance(final_obs, dict):
+                    info["final_obs"] = final_obs
+                else:  # like SyncVectorEnv: an object array holding each finished env's observation
+                    info["final_obs"] = np.empty(self.num_envs, dtype=object)
+                    for i in idx:
+                        info["final_obs"][i] = final_obs[i]
                 info["_final_obs"] = done
                 info["final_info"] = final_info
                 info["_final_info"] = done

@@ -6,7 +6,8 @@ Geometry (world frame of `envs.creature`: z up, water surface at z = 0):
   narrow band, so refraction is nearly constant); its eyes sit ``eye_height`` above the first tongue joint,
   i.e. at z = body z + a4 + eye_height, in [-0.20, -0.02] m by default;
 * insects fly in the box |x|, |y| <= ``arena_half_width`` = 0.5 m, at heights ``insect_height`` =
-  [0.02, 0.10] m above the surface. Every such insect is within tongue reach: with the body right below it at
+  [0.03, 0.10] m above the surface (a retracted tongue on a fully raised jaw reaches 0.01 m, so only a
+  strike can catch). Every such insect is within tongue reach: with the body right below it at
   the top of the depth band, the head is 2 cm under water and jaw + tongue reach 0.18 m straight up;
 * the body may swim ``body_margin`` beyond the insect box, so it can also strike from the side.
 
@@ -68,7 +69,7 @@ class WorldParams:
     refraction: bool = True  # bend rays at the surface (False: straight lines, for tests and ablations)
     arena_half_width: float = 0.5  # m, insects fly in |x|, |y| <= this
     body_margin: float = 0.1  # m the body may swim beyond the insect box
-    insect_height: tuple[float, float] = (0.02, 0.10)  # m above the surface
+    insect_height: tuple[float, float] = (0.03, 0.10)  # m above the surface
     body_depth: tuple[float, float] = (-0.30, -0.12)  # m, world z band of the body centre
     n_insects: tuple[int, int] = (1, 1)  # inclusive range of insects per episode
     max_insects: int = 8  # K: slots in every array
