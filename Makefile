@@ -27,6 +27,7 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench_dynamics.py
 	$(PY) benchmarks/bench_vision.py
+	$(PY) benchmarks/bench_env.py
 
 regen: $(STAMP)
 	$(PY) -m envs.creature.codegen
