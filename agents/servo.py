@@ -1,0 +1,223 @@
+"""`VisualServoAgent`: the classical hunter the seed report plans, batched over envs, SB3-style `predict`.
+
+It sees only the env's ``features`` observation (never the true insect state) and knows its own body
+(`envs.creature.CreatureModel`: D, C, g, buoyancy) and its eyes' calibration. Each frame:
+
+1. perception: decode the stereo pixels, triangulate each visible insect with the constant refraction
+   correction (assumption 7), track them with constant-velocity Kalman filters (`agents.tracking`), and
+   pick the nearest one (assumption 9) with hysteresis;
+2. control: image-based visual servoing drives the target's image point (mean of both eyes) to the image
+   centre, v = lambda Z e + (the target's estimated velocity), commanding the body; the body rises to the top
+   of its depth band; jaw and tongue point straight up; when the predicted lateral miss at the tip's arrival
+   is within tolerance and the insect is within reach, the tongue shoots out at full force, then retracts,
+   and the hunter re-targets;
+3. torques: computed torque tau = D(q)(qdd_d) + C(q, qd) qd + g(q) - buoyancy, qdd_d from PD / velocity
+   loops, clipped to the actuator limits and returned as the env's normalized torque action.
+
+docs/servo.md has the equations and what each gain does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from envs.creature import CreatureModel
+from envs.hunt import core
+from envs.hunt.config import HuntConfig
+from envs.world import eye_positions, triangulate
+
+from .tracking import InsectTracker
+
+CONFIG = Path(__file__).resolve().parents[1] / "configs" / "servo.yaml"
+APPROACH, STRIKE, RETRACT = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class ServoGains:
+    ibvs_gain: float = 8.0
+    max_body_speed: float = 0.65
+    body_velocity_gain: float = 25.0
+    heave_kp: float = 60.0
+    heave_kd: float = 15.0
+    joint_kp: float = 120.0
+    joint_kd: float = 22.0
+    depth_margin: float = 0.004
+    strike_tolerance: float = 0.008
+    strike_overshoot: float = 0.015
+    tongue_accel: float = 80.0
+    retarget_ratio: float = 0.7
+    track_gate: float = 0.04
+    track_accel_noise: float = 0.5
+    max_misses: int = 5
+
+    @classmethod
+    def from_yaml(cls, path: str | Path = CONFIG) -> ServoGains:
+        data = yaml.safe_load(Path(path).read_text()) or {}
+        known = {f.name for f in fields(cls)}
+        unknown = set(data) - known
+        if unknown:
+            raise ValueError(f"unknown servo gain(s) {sorted(unknown)} in {path}")
+        return cls(**data)
+
+
+def _config_of(env: Any) -> tuple[HuntConfig, int]:
+    """The HuntConfig and number of envs behind a (wrapped) single or vector env."""
+    for obj in (env, getattr(env, "unwrapped", None), getattr(env, "env", None)):
+        if obj is not None and isinstance(getattr(obj, "config", None), HuntConfig):
+            return obj.config, int(getattr(obj, "num_envs", 1))
+    raise ValueError("VisualServoAgent.from_env needs an AmphibianHunt env (HuntingEnv or HuntingVectorEnv)")
+
+
+class VisualServoAgent:
+    def __init__(self, config: HuntConfig, n_envs: int = 1, gains: ServoGains | None = None) -> None:
+        if config.obs_mode != "features":
+            raise ValueError(f"VisualServoAgent needs obs_mode='features', got {config.obs_mode!r}")
+        if config.action_mode != "torque":
+            raise ValueError(f"VisualServoAgent commands torques: action_mode must be 'torque', got "
+                             f"{config.action_mode!r}")
+        self.config, self.n_envs = config, n_envs
+        self.gains = gains or ServoGains.from_yaml()
+        self.model = CreatureModel(config.creature)
+        e = config.eye
+        self.f, self.c, self.res, self.b = e.focal_px(), 0.5 * e.resolution, e.resolution, e.baseline
+        self.K = config.world.max_insects
+        self.lo, self.hi = np.asarray(config.creature.q_lower), np.asarray(config.creature.q_upper)
+        self.vlim = np.asarray(config.velocity_limit)
+        self.tau_lim = np.asarray(config.tau_limit)
+        self.dt = config.control_dt
+        self.sigma_px = max(e.pixel_noise, 0.29 if e.quantize else 0.05)
+        self._reset_memory(n_envs)
+
+    @classmethod
+    def from_env(cls, env: Any, gains: ServoGains | None = None) -> VisualServoAgent:
+        config, n = _config_of(env)
+        return cls(config, n, gains)
+
+    def _reset_memory(self, n: int) -> None:
+        g = self.gains
+        self.n_envs = n
+        self.tracker = InsectTracker(n, self.K, self.dt, g.track_accel_noise, g.track_gate, g.max_misses)
+        self.target = np.full(n, -1)
+        self.mode = np.zeros(n, dtype=int)
+        self.strike_len = np.zeros(n)
+
+    # ------------------------------------------------------------------ perception
+    def decode(self, obs: np.ndarray) -> dict[str, np.ndarray]:
+        K = self.K
+        slots = obs[:, : core.SLOT_FEATURES * K].reshape(-1, K, core.SLOT_FEATURES)
+        prop = obs[:, core.SLOT_FEATURES * K:]
+        q = self.lo + 0.5 * (prop[:, :7] + 1.0) * (self.hi - self.lo)
+        qd = prop[:, 7:14] * self.vlim
+        uv = slots[..., :4] * self.c + self.c
+        return {"uv": uv, "visible": slots[..., 8] > 0.5, "q": q, "qd": qd}
+
+    def _perceive(self, d: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        head = self.model.mass_points(d["q"])[0][:, 0, :] + np.array([0.0, 0.0, self.config.creature.a4])
+        eyes = eye_positions(head, self.config.eye)
+        pts, ok = triangulate(d["uv"], eyes, self.config.eye, "constant", self.config.world.n_water)
+        ok &= d["visible"]
+        Z = np.maximum(self.f * self.b / np.maximum(d["uv"][..., 0] - d["uv"][..., 2], 1e-6), 1e-3)
+        s_lat = Z * self.sigma_px / self.f
+        s_z = Z**2 * np.sqrt(2.0) * self.sigma_px / (self.f * self.b) / self.config.world.n_water
+        sigma = np.stack([s_lat, s_lat, s_z], axis=-1) + 1e-4
+        self.tracker.predict()
+        self.tracker.update(pts, ok, sigma)
+        return head, eyes
+
+    def _choose_targets(self, head: np.ndarray) -> None:
+        tr = self.tracker
+        dist = np.linalg.norm(tr.x[..., :3] - head[:, None, :], axis=-1)
+        dist = np.where(tr.active & (tr.hits >= 2), dist, np.inf)
+        best = dist.argmin(axis=1)
+        has_best = np.isfinite(dist[np.arange(self.n_envs), best])
+        cur = self.target
+        cur_ok = (cur >= 0) & tr.active[np.arange(self.n_envs), np.maximum(cur, 0)]
+        cur_d = np.where(cur_ok, dist[np.arange(self.n_envs), np.maximum(cur, 0)], np.inf)
+        switch = has_best & (~cur_ok | (dist[np.arange(self.n_envs), best] < self.gains.retarget_ratio * cur_d))
+        switch &= self.mode == APPROACH  # never change target mid-strike
+        self.target = np.where(switch, best, np.where(cur_ok, cur, -1))
+
+    # ------------------------------------------------------------------ control
+    def predict(self, obs: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """Actions (B, 7) (or (7,) for one observation) for the env's normalized torque action."""
+        obs = np.asarray(obs, dtype=np.float64)
+        single = obs.ndim == 1
+        obs = obs[None] if single else obs
+        if obs.shape[1] != core.SLOT_FEATURES * self.K + core.PROPRIO:
+            raise ValueError(f"obs must have {core.SLOT_FEATURES * self.K + core.PROPRIO} features, got "
+                             f"{obs.shape[1]}")
+        if obs.shape[0] != self.n_envs:
+            self._reset_memory(obs.shape[0])
+        if episode_start is not None:
+            start = np.asarray(episode_start, dtype=bool).reshape(-1)
+            if start.any():
+                self.tracker.reset(start)
+                self.target[start] = -1
+                self.mode[start] = APPROACH
+        d = self.decode(obs)
+        head, _ = self._perceive(d)
+        self._choose_targets(head)
+        action = self._control(d, head)
+        return (action[0] if single else action), state
+
+    def _control(self, d: dict[str, np.ndarray], head: np.ndarray) -> np.ndarray:
+        g, B = self.gains, self.n_envs
+        q, qd = d["q"], d["qd"]
+        idx = np.arange(B)
+        has = self.target >= 0
+        tx = self.tracker.x[idx, np.maximum(self.target, 0)]  # (B, 6) target estimate
+        p_t, v_t = tx[:, :3], tx[:, 3:]
+        # image-based visual servoing on the target's image point e = (x_c, y_c), the mean of both eyes'
+        # normalized pixels, with the stereo depth Z: the eyes only translate, so the point-feature
+        # interaction matrix is -I/Z and v_c = lambda Z e. Between measurements, the tracked estimate's
+        # paraxial projection stands in.
+        rel = p_t - head
+        Z = np.maximum(rel[:, 2] * self.config.world.n_water, 1e-3)
+        e_x = rel[:, 1] / Z  # camera x = world y
+        e_y = -rel[:, 0] / Z  # camera y = world -x
+        k = self.tracker.matched[idx, np.maximum(self.target, 0)]
+        seen = has & (k >= 0)
+        uv = d["uv"][idx, np.maximum(k, 0)]
+        disp = uv[:, 0] - uv[:, 2]
+        seen &= disp > 1e-6
+        Z = np.where(seen, self.f * self.b / np.where(seen, disp, 1.0), Z)
+        e_x = np.where(seen, (0.5 * (uv[:, 0] + uv[:, 2]) - self.c) / self.f, e_x)
+        e_y = np.where(seen, (0.5 * (uv[:, 1] + uv[:, 3]) - self.c) / self.f, e_y)
+        vc_x, vc_y = g.ibvs_gain * Z * e_x, g.ibvs_gain * Z * e_y
+        v_world = np.stack([-vc_y, vc_x], axis=-1) + v_t[:, :2]  # + feed-forward of the target's motion
+        speed = np.linalg.norm(v_world, axis=-1, keepdims=True)
+        v_world *= np.minimum(1.0, g.max_body_speed / np.maximum(speed, 1e-9))
+        v_world = np.where(has[:, None], v_world, 0.0)
+        qdd = np.zeros((B, 7))
+        qdd[:, 1] = g.body_velocity_gain * (-v_world[:, 0] - qd[:, 1])  # body x = -q2
+        qdd[:, 2] = g.body_velocity_gain * (v_world[:, 1] - qd[:, 2])
+        top = self.hi[0] - g.depth_margin
+        qdd[:, 0] = g.heave_kp * (top - q[:, 0]) - g.heave_kd * qd[:, 0]
+        jaw_goal = np.array([np.pi / 2, 0.0, 0.0])
+        qdd[:, 3:6] = g.joint_kp * (jaw_goal - q[:, 3:6]) - g.joint_kd * qd[:, 3:6]
+        # the strike: time to reach the insect, where it will be then, and whether that is a hit
+        height = p_t[:, 2] - head[:, 2]
+        t_hit = np.sqrt(2.0 * np.maximum(height, 0.0) / g.tongue_accel) + self.dt
+        miss = np.linalg.norm(p_t[:, :2] + v_t[:, :2] * t_hit[:, None] - head[:, :2], axis=-1)
+        reach = self.hi[6] - 0.002
+        go = has & (self.mode == APPROACH) & (miss < g.strike_tolerance) & (height > 0) & (height < reach)
+        go &= q[:, 6] < 0.005
+        self.strike_len = np.where(go, np.minimum(height + g.strike_overshoot, reach), self.strike_len)
+        self.mode = np.where(go, STRIKE, self.mode)
+        done_out = (self.mode == STRIKE) & (q[:, 6] >= self.strike_len - 0.003)
+        self.mode = np.where(done_out, RETRACT, self.mode)
+        done_in = (self.mode == RETRACT) & (q[:, 6] < 0.003)
+        self.mode = np.where(done_in, APPROACH, self.mode)
+        qdd[:, 6] = g.joint_kp * (0.0 - q[:, 6]) - g.joint_kd * qd[:, 6]
+        # computed torque, net of buoyancy (the creature knows its weight in water)
+        D = self.model.mass_matrix(q)
+        tau = np.einsum("bij,bj->bi", D, qdd) + np.einsum("bij,bj->bi", self.model.coriolis(q, qd), qd)
+        tau += self.model.gravity(q) - self.model.water_force(q, np.zeros_like(qd))
+        tau[:, 6] = np.where(self.mode == STRIKE, self.tau_lim[6], tau[:, 6])  # full force out
+        return np.clip(tau / self.tau_lim, -1.0, 1.0).astype(np.float32)
