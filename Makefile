@@ -4,7 +4,15 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test lint bench regen clean
+# `make run`: PPO on the standard tier (TIMESTEPS env steps, about 10 minutes on 2 cores at the default),
+# then its evaluation against the servo, random and the committed reference models.
+TIMESTEPS ?= 5000000
+EPISODES ?= 200
+RUN_DIR ?= runs/make-run
+REFS := $(wildcard models/ppo-standard.zip models/sac-standard.zip)
+REF_AGENTS := $(foreach m,$(REFS),,$(firstword $(subst -, ,$(notdir $(m))))=$(m))
+
+.PHONY: run test lint bench regen clean demo
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -15,7 +23,12 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(PY) train.py
+	$(PY) train.py --algo ppo --env AmphibianHunt-v0 --timesteps $(TIMESTEPS) --run-dir $(RUN_DIR)
+	$(PY) evaluate.py --agents servo,random,ppo=$(RUN_DIR)/model.zip$(REF_AGENTS) --env AmphibianHunt-v0 \
+		--episodes $(EPISODES) --seed 10000 --out reports/make-run
+
+demo: $(STAMP)
+	$(PY) -m envs.creature.demo
 
 test: $(STAMP)
 	$(PY) -m ruff check .

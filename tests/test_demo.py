@@ -22,17 +22,15 @@ def test_scripted_strike_catches_the_insect(model):
     assert np.all(np.isfinite(np.array(log["q"])))
 
 
-def test_main_job_runs_and_reports_a_catch():
-    out = subprocess.run([sys.executable, "train.py"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+def test_demo_runs_and_reports_a_catch():
+    out = subprocess.run([sys.executable, "-m", "envs.creature.demo"], cwd=ROOT, capture_output=True, text=True,
+                         timeout=300)
     assert out.returncode == 0, out.stderr
     assert "caught" in out.stdout and "tongue_length" in out.stdout
 
 
 def test_cli_bad_input_exits_2_with_one_line():
-    out = subprocess.run([sys.executable, "train.py", "--insect", "0", "0", "-0.1"], cwd=ROOT,
+    out = subprocess.run([sys.executable, "-m", "envs.creature.demo", "--insect", "0", "0", "-0.1"], cwd=ROOT,
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 2
     assert len(out.stderr.strip().splitlines()) == 1 and "--insect" in out.stderr
-    out = subprocess.run([sys.executable, "evaluate.py"], cwd=ROOT, capture_output=True, text=True,
-                         timeout=60)
-    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1

@@ -1,6 +1,9 @@
-"""A scripted tongue strike: the model's API end to end (what `make run` shows until training lands)."""
+"""A scripted tongue strike: the creature model's API end to end. `python -m envs.creature.demo` (`make demo`)."""
 
 from __future__ import annotations
+
+import argparse
+import sys
 
 import numpy as np
 
@@ -56,3 +59,34 @@ def describe(model: CreatureModel) -> str:
     rows.append(f"m1 = {p.m1} kg, m2 = {p.m2} kg, I1 = {p.I1} kg m^2, I2 = {p.I2} kg m^2, "
                 f"a4 = {p.a4} m, g = {p.gravity} m/s^2, buoyancy {p.buoyancy_force:.3f} N")
     return "\n".join(rows)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m envs.creature.demo", description=__doc__.splitlines()[0])
+    ap.add_argument("--insect", type=float, nargs=3, default=[0.05, -0.03, 0.04], metavar=("X", "Y", "Z"),
+                    help="insect position in metres (world frame, water surface at z = 0)")
+    args = ap.parse_args(argv)
+    target = np.array(args.insect)
+    if target[2] <= 0:
+        print("demo: error: --insect Z must be above the water surface (> 0)", file=sys.stderr)
+        return 2
+    model = CreatureModel()
+    print(model)
+    print(describe(model))
+    try:
+        log = strike(model, target)
+    except ValueError as exc:
+        print(f"demo: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"\nscripted strike at insect {target.tolist()} m:")
+    for k in [*range(0, len(log["t"]), 15), len(log["t"]) - 1]:
+        tip = log["tip"][k]
+        print(f"  t = {log['t'][k]:5.2f} s  tip = ({tip[0]:+.3f}, {tip[1]:+.3f}, {tip[2]:+.3f}) m")
+    print(f"final miss distance {log['miss_distance'] * 1000:.1f} mm "
+          f"(capture radius 10 mm: {'caught' if log['miss_distance'] < 0.01 else 'missed'}), "
+          f"tongue out {log['q'][-1][6] * 100:.1f} cm, actuator work {log['energy_in']:.3f} J")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -46,7 +46,7 @@ class HuntConfig:
     w_approach: float = 1.0  # per metre of potential gamma*Phi' - Phi, Phi = -distance(tip, nearest insect)
     w_energy: float = 0.1  # per joule of actuator work
     w_miss: float = 0.05  # per strike that catches nothing
-    gamma: float = 0.99  # discount used by the potential-based shaping
+    gamma: float = 1.0  # shaping discount: 1 makes the shaped return telescope to Phi(s_T) - Phi(s_0)
 
     def __post_init__(self) -> None:
         n = "HuntConfig"

@@ -1,0 +1,151 @@
+"""train.py and evaluate.py through their command lines, on tiny budgets."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ["--env", "AmphibianHuntEasy-v0", "--n-envs", "4", "--checkpoint-every", "256", "--eval-every", "256",
+        "--eval-episodes", "2", "--no-progress"]
+ALGO_ARGS = {"ppo": ["-p", "n_steps=64", "-p", "batch_size=128", "-p", "n_epochs=1"],
+             "sac": ["-p", "learning_starts=64", "-p", "buffer_size=2000", "-p", "batch_size=64"]}
+
+
+def cli(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+
+
+def tb_steps(event_file: Path) -> list[int]:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    ea = EventAccumulator(str(event_file))
+    ea.Reload()
+    return [e.step for e in ea.Scalars("time/fps")] if "time/fps" in ea.Tags()["scalars"] else []
+
+
+@pytest.fixture(scope="module")
+def ppo_run(tmp_path_factory):
+    run = tmp_path_factory.mktemp("runs") / "ppo"
+    # 2048 steps over 4 envs: every env finishes one 500-step easy episode, so episode charts exist
+    out = cli("train.py", "--algo", "ppo", "--timesteps", "2048", "--run-dir", str(run), *TINY, *ALGO_ARGS["ppo"])
+    assert out.returncode == 0, out.stderr
+    return run
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_tiny_training_writes_model_logs_checkpoints_and_config(algo, tmp_path, ppo_run):
+    run = ppo_run if algo == "ppo" else tmp_path / "sac"
+    if algo == "sac":
+        out = cli("train.py", "--algo", "sac", "--timesteps", "300", "--run-dir", str(run), *TINY, *ALGO_ARGS["sac"])
+        assert out.returncode == 0, out.stderr
+    assert (run / "model.zip").is_file() and (run / "vecnormalize.pkl").is_file()
+    assert list(run.glob("tb/*/events.out.tfevents.*"))
+    ckpts = list((run / "checkpoints").glob("rl_model_*_steps.zip"))
+    assert ckpts and list((run / "checkpoints").glob("rl_model_vecnormalize_*_steps.pkl"))
+    if algo == "sac":
+        assert list((run / "checkpoints").glob("rl_model_replay_buffer_*_steps.pkl"))
+    import yaml
+
+    cfg = yaml.safe_load((run / "config.yaml").read_text())
+    assert cfg["algo"] == algo and cfg["env"] == "AmphibianHuntEasy-v0" and cfg["hyperparams"]["n_envs"] == 4
+
+
+def test_resume_continues_the_step_counter_and_the_logs(ppo_run, tmp_path):
+    from stable_baselines3 import PPO
+
+    run = tmp_path / "resumed"
+    import shutil
+
+    shutil.copytree(ppo_run, run)
+    ckpt = run / "checkpoints" / "rl_model_1024_steps.zip"
+    assert ckpt.is_file()
+    before = set(run.glob("tb/*/events.out.tfevents.*"))
+    out = cli("train.py", "--resume", str(ckpt), "--timesteps", "2560", "--no-progress")
+    assert out.returncode == 0, out.stderr
+    assert PPO.load(run / "model.zip").num_timesteps == 2560
+    assert len(list(run.glob("tb/*"))) == 1  # the same TensorBoard run, continued
+    (new,) = set(run.glob("tb/*/events.out.tfevents.*")) - before
+    steps = tb_steps(new)
+    assert min(steps) == 1024 + 256 and max(steps) == 2560  # picks up right after the checkpoint
+
+
+def test_an_interrupted_run_saves_a_checkpoint_and_resumes(tmp_path):
+    run = tmp_path / "interrupted"
+    proc = subprocess.Popen([sys.executable, "train.py", "--algo", "ppo", "--timesteps", "10000000", "--run-dir",
+                             str(run), *TINY, *ALGO_ARGS["ppo"]], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list((run / "checkpoints").glob("rl_model_*_steps.zip")):
+        time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "resume with --resume" in err
+    ckpt = Path(err.strip().split("--resume ")[-1])
+    steps = int(ckpt.stem.split("_")[-2])
+    assert steps > 0
+    out = cli("train.py", "--resume", str(ckpt), "--timesteps", str(steps + 256), "--no-progress")
+    assert out.returncode == 0, out.stderr
+    from stable_baselines3 import PPO
+
+    assert PPO.load(run / "model.zip").num_timesteps == steps + 256
+
+
+def test_evaluate_writes_the_report_and_is_deterministic(ppo_run, tmp_path):
+    args = ["evaluate.py", "--agents", f"servo,random,ppo={ppo_run / 'model.zip'}", "--env",
+            "AmphibianHuntEasy-v0", "--episodes", "6", "--seed", "10000"]
+    out = cli(*args, "--out", str(tmp_path / "a"), "--video")
+    assert out.returncode == 0, out.stderr
+    assert cli(*args, "--out", str(tmp_path / "b")).returncode == 0
+    a = json.loads((tmp_path / "a" / "report.json").read_text())
+    b = json.loads((tmp_path / "b" / "report.json").read_text())
+    assert a["results"] == b["results"]
+    assert {r["agent"] for r in a["results"]} == {"servo", "random", "ppo:model"}
+    for row in a["results"]:
+        for key in ("agent", "env", "episodes", "capture_rate", "capture_rate_ci95", "success_rate",
+                    "mean_time_to_first_capture_s", "mean_energy", "mean_return"):
+            assert key in row
+        lo, hi = row["capture_rate_ci95"]
+        assert 0 <= lo <= row["capture_rate"] <= hi <= 1
+    servo = next(r for r in a["results"] if r["agent"] == "servo")
+    assert servo["capture_rate"] == 1.0  # the report's numbers are real: the servo catches on easy
+    for name in ("report.md", "capture_rate.png", "time_to_capture.png", "learning_curves.png"):
+        assert (tmp_path / "a" / name).stat().st_size > 100
+    assert len(list((tmp_path / "a").glob("video-*.gif"))) == 3
+    assert "capture_rate.png" in (tmp_path / "a" / "report.md").read_text()
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["train.py", "--algo", "dqn"], "unknown algorithm"),
+    (["train.py", "--config", "/no/such.yaml"], "config file not found"),
+    (["train.py", "--resume", "/no/such.zip"], "checkpoint not found"),
+    (["train.py", "--env", "CartPole-v1"], "unknown env id"),
+    (["train.py", "--timesteps", "many"], "invalid int value"),
+    (["evaluate.py", "--agents", "ppo=/no/model.zip"], "model not found"),
+    (["evaluate.py", "--agents", "dqn=x"], "unknown agent"),
+    (["evaluate.py", "--env", "Nope-v0"], "unknown env id"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, needle):
+    out = cli(*args, timeout=120)
+    assert out.returncode == 2
+    assert len(out.stderr.strip().splitlines()) == 1 and needle in out.stderr
+
+
+def test_a_malformed_config_is_one_line_and_exit_2(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("AmphibianHunt-v0: [unclosed\n")
+    out = cli("train.py", "--config", str(bad), timeout=120)
+    assert out.returncode == 2 and "malformed config" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+    other = tmp_path / "other.yaml"
+    other.write_text("SomeOtherEnv-v0: {n_envs: 1}\n")
+    out = cli("train.py", "--config", str(other), timeout=120)
+    assert out.returncode == 2 and "no mapping for env id" in out.stderr
+    act = tmp_path / "act.yaml"
+    act.write_text("AmphibianHunt-v0: {n_envs: 2, n_timesteps: 10, policy_kwargs: {activation_fn: 'nn.Tanh()'}}\n")
+    out = cli("train.py", "--config", str(act), timeout=120)
+    assert out.returncode == 2 and "activation_fn" in out.stderr
