@@ -35,9 +35,10 @@ class HuntingEnv(gym.Env):
 
     ## Rewards
     +``w_capture`` per insect caught; shaping (``reward_mode="shaped"``): ``w_approach`` (gamma Phi' - Phi)
-    with Phi = -distance(tip, nearest live insect) in m and gamma = 1 by default, -``w_energy`` x actuator work (J), and -``w_miss``
-    per strike (tongue out past ``strike_threshold`` and back) that caught nothing. ``"sparse"``: captures
-    only. Each term is in ``info``, with captures, insects_spawned, insects_left, is_success and energy (J).
+    with Phi = -distance(tip, nearest live insect) in m and gamma = 1 by default, -``w_energy`` x actuator
+    work (J), and -``w_miss`` per strike (tongue out past ``strike_threshold`` and back) that caught nothing.
+    ``"sparse"``: captures only. Each term is in ``info``, with captures, insects_spawned, insects_left,
+    is_success and energy (J).
 
     ## Starting State
     Body at a uniform position over the arena, uniform depth in the band, jaw and tongue in and pointing
