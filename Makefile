@@ -10,7 +10,9 @@ TIMESTEPS ?= 5000000
 EPISODES ?= 200
 RUN_DIR ?= runs/make-run
 REFS := $(wildcard models/ppo-standard.zip models/sac-standard.zip)
-REF_AGENTS := $(foreach m,$(REFS),,$(firstword $(subst -, ,$(notdir $(m))))=$(m))
+empty :=
+space := $(empty) $(empty)
+REF_AGENTS := $(subst $(space),,$(foreach m,$(REFS),,$(firstword $(subst -, ,$(notdir $(m))))=$(m)))
 
 .PHONY: run test lint bench regen clean demo
 
