@@ -67,15 +67,6 @@ def cholesky_back(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:
 
 
 @numba.njit(cache=True)
-def cholesky_solve(A: np.ndarray, b: np.ndarray, x: np.ndarray) -> bool:
-    """Solve A x = b for symmetric positive definite A (overwritten by its factor). False if not PD."""
-    if not cholesky_factor(A):
-        return False
-    cholesky_back(A, b, x)
-    return True
-
-
-@numba.njit(cache=True)
 def inertia(q: np.ndarray, p: np.ndarray, arm: np.ndarray, D: np.ndarray) -> None:
     """D(q) plus the diagonal armature."""
     gen.mass_matrix(q, p, D)
@@ -106,31 +97,28 @@ def water_force(q, qd, p, w, jac, out) -> None:
 
 
 @numba.njit(cache=True)
-def accel(q, qd, tau, p, arm, w, water, h, f, jac, out) -> bool:
-    """qdd = D^-1 (tau + Q_water - C qd - g) by the generated sparse LDL^T. False if D is singular.
-
-    h, f, jac are unused work buffers (kept so callers need not change when the kernels do).
-    """
+def accel(q, qd, tau, p, arm, w, water, out) -> bool:
+    """qdd = D^-1 (tau + Q_water - C qd - g) by the generated sparse LDL^T. False if D is singular."""
     if water:
         return gen.forward_dynamics_wet(q, qd, tau, p, arm, w, out)
     return gen.forward_dynamics(q, qd, tau, p, arm, out)
 
 
 @numba.njit(cache=True)
-def locked_accel(q, qd, tau, p, arm, w, water, lock, D, h, f, jac, out) -> bool:
+def locked_accel(q, qd, tau, p, arm, w, water, lock, out) -> bool:
     """Acceleration with the coordinates in ``lock`` held still (qdd_i = 0): solves D_ff qdd_f = h_f."""
     any_lock = False
     for i in range(N):
         any_lock |= lock[i]
     if not any_lock:
-        return accel(q, qd, tau, p, arm, w, water, h, f, jac, out)
+        return accel(q, qd, tau, p, arm, w, water, out)
     if water:
         return gen.forward_dynamics_wet_locked(q, qd, tau, p, arm, w, lock, out)
     return gen.forward_dynamics_locked(q, qd, tau, p, arm, lock, out)
 
 
 @numba.njit(cache=True)
-def kinetic_potential(q, qd, p, arm, w, water, D, pos):
+def kinetic_potential(q, qd, p, arm, w, water, pos):
     """(kinetic, potential) energy in J; the potential includes buoyancy's when water is on."""
     kin, pot = gen.energy(q, qd, p, arm, w)
     if not water:  # take buoyancy's potential back out
@@ -165,13 +153,10 @@ def pack(p: np.ndarray, arm: np.ndarray, w: np.ndarray) -> np.ndarray:
 
 @numba.njit(cache=True)
 def batch_forward_dynamics(Q, QD, TAU, p, arm, w, water, out):
-    h = np.empty(N)
-    f = np.empty(N)
-    jac = np.empty((NM, 3, N))
     for b in range(Q.shape[0]):
         if not (_all_finite(Q[b]) and _all_finite(QD[b]) and _all_finite(TAU[b])):
             return NONFINITE, b
-        if not accel(Q[b], QD[b], TAU[b], p, arm, w, water, h, f, jac, out[b]):
+        if not accel(Q[b], QD[b], TAU[b], p, arm, w, water, out[b]):
             return SINGULAR, b
     return OK, -1
 
@@ -210,7 +195,7 @@ def _enforce_limits(q, qd, lo, hi, p, arm, D, Minv, e) -> bool:
 
 
 @numba.njit(cache=True)
-def _rk4(q0, v0, tau, p, arm, w, water, lock, hs, D, h, f, jac, k1, k2, k3, k4, qa, va, q, v) -> bool:
+def _rk4(q0, v0, tau, p, arm, w, water, lock, hs, k1, k2, k3, k4, qa, va, q, v) -> bool:
     """One RK4 substep from (q0, v0) into (q, v), with the coordinates in ``lock`` held still.
 
     k1 must already hold the acceleration at (q0, v0) (with the same locks).
@@ -219,15 +204,15 @@ def _rk4(q0, v0, tau, p, arm, w, water, lock, hs, D, h, f, jac, k1, k2, k3, k4, 
     for i in range(N):
         qa[i] = q0[i] + 0.5 * hs * v0[i]
         va[i] = v0[i] + 0.5 * hs * k1[i]
-    ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, D, h, f, jac, k2)
+    ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, k2)
     for i in range(N):
         qa[i] = q0[i] + 0.5 * hs * (v0[i] + 0.5 * hs * k1[i])
         va[i] = v0[i] + 0.5 * hs * k2[i]
-    ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, D, h, f, jac, k3)
+    ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, k3)
     for i in range(N):
         qa[i] = q0[i] + hs * (v0[i] + 0.5 * hs * k2[i])
         va[i] = v0[i] + hs * k3[i]
-    ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, D, h, f, jac, k4)
+    ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, k4)
     for i in range(N):
         # q' = v, so the q-stage slopes are v, v + hs/2 k1, v + hs/2 k2, v + hs k3
         q[i] = q0[i] + hs * (v0[i] + hs * (k1[i] + k2[i] + k3[i]) / 6.0)
@@ -238,9 +223,8 @@ def _rk4(q0, v0, tau, p, arm, w, water, lock, hs, D, h, f, jac, k1, k2, k3, k4, 
 @numba.njit(cache=True)
 def make_work():
     """Scratch buffers for `integrate_one` (allocate once per batch call, reuse for every state)."""
-    return (np.empty((N, N)), np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), np.empty((NM, 3, N)),
-            np.empty((NM, 3)), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
-            np.empty(N), np.empty(N), np.zeros(N, dtype=np.bool_))
+    return (np.empty((N, N)), np.empty((N, N)), np.empty(N), np.empty((NM, 3)), np.empty(N), np.empty(N),
+            np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.zeros(N, dtype=np.bool_))
 
 
 @numba.njit(cache=True)
@@ -255,18 +239,18 @@ def integrate_one(q, v, tau, p, arm, w, water, lo, hi, limits, dt, n_sub, work) 
     break that, so any excess is taken from the kinetic energy by scaling qd: the integrator never
     creates energy.
     """
-    D, Minv, h, f, e, jac, pos, k1, k2, k3, k4, qa, va, q0, v0, lock = work
+    D, Minv, e, pos, k1, k2, k3, k4, qa, va, q0, v0, lock = work
     if not (_all_finite(q) and _all_finite(v) and _all_finite(tau)):
         return NONFINITE
     hs = dt / n_sub
-    kin, pot = kinetic_potential(q, v, p, arm, w, water, D, pos)
+    kin, pot = kinetic_potential(q, v, p, arm, w, water, pos)
     for _ in range(n_sub):
         e_start = kin + pot
         for i in range(N):  # explicit loops: numba's slice assignment costs ~30 ns a call here
             q0[i] = q[i]
             v0[i] = v[i]
             lock[i] = False
-        ok = accel(q0, v0, tau, p, arm, w, water, h, f, jac, k1)
+        ok = accel(q0, v0, tau, p, arm, w, water, k1)
         if limits:
             any_lock = False
             for i in range(N):
@@ -276,8 +260,8 @@ def integrate_one(q, v, tau, p, arm, w, water, lo, hi, limits, dt, n_sub, work) 
                     v0[i] = 0.0
                     any_lock = True
             if any_lock:
-                ok &= locked_accel(q0, v0, tau, p, arm, w, water, lock, D, h, f, jac, k1)
-        ok &= _rk4(q0, v0, tau, p, arm, w, water, lock, hs, D, h, f, jac, k1, k2, k3, k4, qa, va, q, v)
+                ok &= locked_accel(q0, v0, tau, p, arm, w, water, lock, k1)
+        ok &= _rk4(q0, v0, tau, p, arm, w, water, lock, hs, k1, k2, k3, k4, qa, va, q, v)
         if limits:
             redo = False
             for i in range(N):
@@ -286,16 +270,15 @@ def integrate_one(q, v, tau, p, arm, w, water, lo, hi, limits, dt, n_sub, work) 
                     v0[i] = 0.0
                     redo = True
             if redo:
-                ok &= locked_accel(q0, v0, tau, p, arm, w, water, lock, D, h, f, jac, k1)
-                ok &= _rk4(q0, v0, tau, p, arm, w, water, lock, hs, D, h, f, jac, k1, k2, k3, k4, qa, va,
-                           q, v)
+                ok &= locked_accel(q0, v0, tau, p, arm, w, water, lock, k1)
+                ok &= _rk4(q0, v0, tau, p, arm, w, water, lock, hs, k1, k2, k3, k4, qa, va, q, v)
             ok &= _enforce_limits(q, v, lo, hi, p, arm, D, Minv, e)
         if not ok:
             return SINGULAR
         done = 0.0
         for i in range(N):
             done += tau[i] * (q[i] - q0[i])
-        kin, pot = kinetic_potential(q, v, p, arm, w, water, D, pos)
+        kin, pot = kinetic_potential(q, v, p, arm, w, water, pos)
         excess = kin + pot - (e_start + done)
         if excess > 0.0:
             scale = math.sqrt((kin - excess) / kin) if kin > excess else 0.0
@@ -361,11 +344,10 @@ def batch_bias(Q, QD, p, out):
 @numba.njit(cache=True)
 def batch_energy(Q, QD, p, arm, out):
     """out[b] = (kinetic, gravitational potential)."""
-    D = np.empty((N, N))
     pos = np.empty((NM, 3))
     w = np.zeros((3, NM))
     for b in range(Q.shape[0]):
-        out[b, 0], out[b, 1] = kinetic_potential(Q[b], QD[b], p, arm, w, False, D, pos)
+        out[b, 0], out[b, 1] = kinetic_potential(Q[b], QD[b], p, arm, w, False, pos)
 
 
 @numba.njit(cache=True)
