@@ -22,6 +22,11 @@ TAU_LIMIT = (0.5, 0.5, 0.5, 0.02, 0.05, 0.005, 0.2)
 # velocity-mode targets at |action| = 1: m/s, m/s, m/s, rad/s, m/s, rad/s, m/s
 VELOCITY_LIMIT = (0.5, 0.5, 0.5, 10.0, 0.5, 10.0, 4.0)
 
+class UnknownParameterError(TypeError, ValueError):
+    """An unknown keyword: a ValueError naming it, and the TypeError Python raises for unexpected keywords
+    (what libraries such as TorchRL probe for when they try optional arguments like ``frameskip``)."""
+
+
 ACTION_MODES = ("torque", "velocity")
 OBS_MODES = ("features", "pixels", "state")
 REWARD_MODES = ("shaped", "sparse")
@@ -84,7 +89,8 @@ class HuntConfig:
         for key, value in values.items():
             owner = next((t for t in groups if key in names[t]), None)
             if owner is None:
-                raise ValueError(f"unknown parameter {key!r} for scenario {scenario!r}")
+                raise UnknownParameterError(f"unknown parameter {key!r} for scenario {scenario!r} "
+                                            f"(unexpected keyword argument {key!r})")
             if isinstance(value, list):
                 value = tuple(value)
             groups[owner][key] = value
