@@ -29,7 +29,7 @@ import yaml
 from envs.creature import CreatureModel
 from envs.hunt import core
 from envs.hunt.config import HuntConfig
-from envs.world import eye_positions, triangulate
+from envs.world import eye_positions, head_position, triangulate
 
 from .tracking import InsectTracker
 
@@ -117,7 +117,7 @@ class VisualServoAgent:
         return {"uv": uv, "visible": slots[..., 8] > 0.5, "q": q, "qd": qd}
 
     def _perceive(self, d: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        head = self.model.mass_points(d["q"])[0][:, 0, :] + np.array([0.0, 0.0, self.config.creature.a4])
+        head = head_position(self.model, d["q"])
         eyes = eye_positions(head, self.config.eye)
         pts, ok = triangulate(d["uv"], eyes, self.config.eye, "constant", self.config.world.n_water)
         ok &= d["visible"]

@@ -343,11 +343,10 @@ def batch_bias(Q, QD, p, out):
 
 @numba.njit(cache=True)
 def batch_energy(Q, QD, p, arm, out):
-    """out[b] = (kinetic, gravitational potential)."""
-    pos = np.empty((NM, 3))
-    w = np.zeros((3, NM))
+    """out[b] = (kinetic, gravitational potential): the generated energy with the buoyancy force zero."""
+    dry = np.zeros((3, NM))
     for b in range(Q.shape[0]):
-        out[b, 0], out[b, 1] = kinetic_potential(Q[b], QD[b], p, arm, w, False, pos)
+        out[b, 0], out[b, 1] = gen.energy(Q[b], QD[b], p, arm, dry)
 
 
 @numba.njit(cache=True)

@@ -14,7 +14,7 @@ import gymnasium as gym
 import numpy as np
 
 from envs.creature import CreatureModel
-from envs.world import InsectState, render_eyes, spawn
+from envs.world import InsectState, head_position, render_eyes, spawn
 
 from . import core
 from .config import HuntConfig
@@ -81,18 +81,21 @@ class HuntBatch:
             b = int(idx[0])
             at = int(self._noise_at[b])
             if at >= NOISE_BLOCK:
-                rngs[0].standard_normal(out=self._noise[b])
-                self._noise[b] *= self._sigma
+                self._refill(b, rngs[0])
                 at = 0
             self._noise_at[b] = at + 1
             return self._noise[b, at][None]
         at = self._noise_at[idx]
         for i in np.flatnonzero(at >= NOISE_BLOCK):
-            rngs[i].standard_normal(out=self._noise[idx[i]])
-            self._noise[idx[i]] *= self._sigma
+            self._refill(idx[i], rngs[i])
             at[i] = 0
         self._noise_at[idx] = at + 1
         return self._noise[idx, at]
+
+    def _refill(self, b: int, rng: np.random.Generator) -> None:
+        """Draw env b's next NOISE_BLOCK frames of pixel noise in one Generator call."""
+        rng.standard_normal(out=self._noise[b])
+        self._noise[b] *= self._sigma
 
     def step(self, actions: np.ndarray, rngs: Sequence[np.random.Generator],
              active: np.ndarray | None = None) -> None:
@@ -130,12 +133,8 @@ class HuntBatch:
             return obs
         S = self.S[idx]
         ins = InsectState(S["pos"], S["vel"], S["alive"].astype(bool), S["spawned"])
-        head = self.head_positions(S["q"])
+        head = head_position(self.model, S["q"])
         return {"eyes": render_eyes(head, ins, self.config.world, self.config.eye), "proprio": obs}
-
-    def head_positions(self, q: np.ndarray) -> np.ndarray:
-        body = self.model.mass_points(q)[0][..., 0, :]
-        return body + np.array([0.0, 0.0, self.config.creature.a4])
 
     def infos(self, idx: slice | np.ndarray = slice(None)) -> dict[str, np.ndarray]:
         S, rew = self.S[idx], self.rew[idx]

@@ -12,7 +12,7 @@ from PIL import Image, ImageDraw
 
 from envs.creature.dh import frame_transforms
 from envs.creature.table import CREATURE_DH
-from envs.world import InsectState, render_eyes
+from envs.world import InsectState, eye_positions, head_position, render_eyes
 
 W, H = 480, 360
 F = 420.0  # camera focal length, px
@@ -55,7 +55,8 @@ def render_frame(batch, b: int) -> np.ndarray:
     d.ellipse([pb[0] - r, pb[1] - r, pb[0] + r, pb[1] + r], fill=(70, 140, 70), outline=(30, 70, 30))
     chain = _project(np.stack([body, head, jaw, tip]), cam)
     d.line([tuple(p[:2]) for p in chain], fill=(225, 90, 110), width=3)
-    eyes = batch.head_positions(q[None])[0] + np.array([[0, -0.5, 0], [0, 0.5, 0]]) * cfg.eye.baseline
+    head = head_position(batch.model, q[None])
+    eyes = eye_positions(head, cfg.eye)[0]
     for pe in _project(eyes, cam):
         d.ellipse([pe[0] - 3, pe[1] - 3, pe[0] + 3, pe[1] + 3], fill=(250, 250, 210), outline=(20, 20, 20))
     for k in np.flatnonzero(s["alive"]):
@@ -64,7 +65,7 @@ def render_frame(batch, b: int) -> np.ndarray:
         d.ellipse([p[0] - rr, p[1] - rr, p[0] + rr, p[1] + rr], fill=(25, 25, 25))
         d.line([p[0] - 2 * rr, p[1] - rr, p[0] + 2 * rr, p[1] - rr], fill=(90, 90, 90), width=1)
     ins = InsectState(s["pos"][None], s["vel"][None], s["alive"][None].astype(bool), np.array([s["spawned"]]))
-    views = render_eyes(batch.head_positions(q[None]), ins, cfg.world, cfg.eye)[0]
+    views = render_eyes(head, ins, cfg.world, cfg.eye)[0]
     S = views.shape[-1]
     scale = max(1, 96 // S)
     for e in range(2):

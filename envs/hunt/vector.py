@@ -86,22 +86,21 @@ class HuntingVectorEnv(VectorEnv):
         t = self._batch.S["t"]
         truncated = (t >= self.max_episode_steps) & active if self.max_episode_steps else np.zeros_like(active)
         reward = np.where(active, self._batch.S["reward"], 0.0)
-        info = self._info(np.arange(self.num_envs))
         done = terminated | truncated
-        if reset_now is not None:
+        every = np.arange(self.num_envs)
+        if reset_now is not None:  # next step: this step's resets first, then one info of the new state
             if reset_now.any():
                 idx = np.flatnonzero(reset_now)
                 self._batch.reset(idx, [self._rngs[i] for i in idx])
-                info = self._info(np.arange(self.num_envs))
             self._autoreset = done
-            obs = self._batch.observations()
-        else:  # same step: report the final observation, then reset
+            info = self._info(every)
+        else:  # same step: report the final observation and info, then reset
+            info = self._info(every)
             if done.any():
                 idx = np.flatnonzero(done)
                 final_obs = self._batch.observations()
-                final_info = self._info(np.arange(self.num_envs))
                 self._batch.reset(idx, [self._rngs[i] for i in idx])
-                info = self._info(np.arange(self.num_envs))
+                final_info, info = info, self._info(every)
                 if isinstance(final_obs, dict):
                     info["final_obs"] = final_obs
                 else:  # like SyncVectorEnv: an object array holding each finished env's observation
@@ -111,7 +110,7 @@ class HuntingVectorEnv(VectorEnv):
                 info["_final_obs"] = done
                 info["final_info"] = final_info
                 info["_final_info"] = done
-            obs = self._batch.observations()
+        obs = self._batch.observations()
         return obs, reward, terminated, truncated, info
 
     def _info(self, idx: np.ndarray) -> dict[str, np.ndarray]:
