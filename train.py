@@ -119,8 +119,6 @@ def train(cfg: dict[str, Any], run_dir: Path, resume: str | None, progress: bool
                              tensorboard_log=str(run_dir / "tb"), **sb3_kwargs(hyper))
         except TypeError as exc:
             raise ConfigError(f"bad hyperparameter for {cfg['algo']}: {exc}") from exc
-    if hasattr(eval_env, "obs_rms") and hasattr(venv, "obs_rms"):
-        eval_env.obs_rms = venv.obs_rms  # evaluate with the training statistics (shared object)
     per_env = lambda steps: max(steps // n_envs, 1)  # noqa: E731  (SB3 counts callback calls per env)
     callbacks = CallbackList([
         HuntMetricsCallback(),

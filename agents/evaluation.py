@@ -18,10 +18,10 @@ import numpy as np
 import envs  # noqa: F401
 from envs.hunt import SCENARIOS
 
-from .rl import ConfigError, PolicyAgent
+from .rl import TIER_OF, ConfigError, PolicyAgent
 from .servo import VisualServoAgent
 
-ENV_IDS = {spec["id"] for spec in SCENARIOS.values()}
+ENV_IDS = set(TIER_OF)
 
 
 class RandomAgent:
@@ -76,8 +76,7 @@ def bootstrap_ci(x: np.ndarray, seed: int, n: int = 10_000) -> list[float]:
 
 
 def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int) -> dict[str, Any]:
-    tier = next(t for t, s in SCENARIOS.items() if s["id"] == env_id)
-    max_steps = SCENARIOS[tier]["max_episode_steps"]
+    max_steps = SCENARIOS[TIER_OF[env_id]]["max_episode_steps"]
     env = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point")
     agent = make_agent(spec, env, seed)
     obs, _ = env.reset(seed=seed)
@@ -209,7 +208,7 @@ def write_video(spec: AgentSpec, env_id: str, seed: int, out: Path, max_frames: 
     agent = make_agent(spec, env, seed)
     obs, _ = env.reset(seed=seed)
     frames, start = [], True
-    for t in range(SCENARIOS[next(k for k, v in SCENARIOS.items() if v["id"] == env_id)]["max_episode_steps"]):
+    for t in range(SCENARIOS[TIER_OF[env_id]]["max_episode_steps"]):
         batched = obs[None] if not isinstance(obs, dict) else obs
         action, _ = agent.predict(batched, episode_start=np.array([start]))
         obs, _, term, trunc, _ = env.step(np.asarray(action).reshape(-1)[:7])

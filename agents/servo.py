@@ -216,8 +216,6 @@ class VisualServoAgent:
         self.mode = np.where(done_in, APPROACH, self.mode)
         qdd[:, 6] = g.joint_kp * (0.0 - q[:, 6]) - g.joint_kd * qd[:, 6]
         # computed torque, net of buoyancy (the creature knows its weight in water)
-        D = self.model.mass_matrix(q)
-        tau = np.einsum("bij,bj->bi", D, qdd) + np.einsum("bij,bj->bi", self.model.coriolis(q, qd), qd)
-        tau += self.model.gravity(q) - self.model.water_force(q, np.zeros_like(qd))
+        tau = self.model.inverse_dynamics(q, qd, qdd) - self.model.water_force(q, np.zeros_like(qd))
         tau[:, 6] = np.where(self.mode == STRIKE, self.tau_lim[6], tau[:, 6])  # full force out
         return np.clip(tau / self.tau_lim, -1.0, 1.0).astype(np.float32)
