@@ -1,0 +1,150 @@
+"""One training run: resolve its configuration and train it (the body of `train.py`, also a sweep trial).
+
+A run directory holds: ``config.yaml`` (the resolved configuration, which `evaluate.py` reads back),
+``model.zip`` + ``vecnormalize.pkl`` (final), ``best/best_model.zip`` (evaluation callback on held-out
+seeds), ``checkpoints/`` (model, VecNormalize statistics and, for SAC, the replay buffer), and ``tb/``
+(TensorBoard). Ctrl-C or SIGTERM saves a checkpoint first; resuming continues the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import signal
+import sys
+import threading
+from pathlib import Path
+from typing import Any
+
+# relative to the project root, where the CLIs run; a sweep passes absolute paths to its workers
+DEFAULT_CONFIG = {"ppo": "configs/ppo.yaml", "sac": "configs/sac.yaml"}
+
+
+def latest_checkpoint(run_dir: Path) -> Path | None:
+    """The checkpoint with the most steps in ``run_dir/checkpoints`` (None if there is none)."""
+    best, best_steps = None, -1
+    for path in (Path(run_dir) / "checkpoints").glob("rl_model_*_steps.zip"):
+        m = re.fullmatch(r"rl_model_(\d+)_steps", path.stem)
+        if m and int(m.group(1)) > best_steps:
+            best, best_steps = path, int(m.group(1))
+    return best
+
+
+def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
+    """The resolved run configuration and run directory (from the checkpoint's run when resuming)."""
+    import yaml
+
+    from agents.rl import ConfigError
+
+    if args.resume is not None:
+        ckpt = Path(args.resume)
+        if not ckpt.is_file():
+            raise ConfigError(f"checkpoint not found: {ckpt}")
+        run_dir = ckpt.parent.parent
+        cfg_file = run_dir / "config.yaml"
+        if not cfg_file.is_file():
+            raise ConfigError(f"no config.yaml in the checkpoint's run {run_dir}")
+        cfg = yaml.safe_load(cfg_file.read_text())
+        if args.timesteps is not None:
+            cfg["timesteps"] = args.timesteps
+        return cfg, run_dir
+    run_dir = Path(args.run_dir or f"runs/{args.algo}-{args.env}-{args.seed}")
+    cfg = run_config(args.algo, args.env, args.seed, args.timesteps, args.config, args.param, args.n_envs,
+                     args.checkpoint_every, args.eval_every, args.eval_episodes)
+    return cfg, run_dir
+
+
+def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, config: str | Path | None = None,
+               params: list[str] | None = None, n_envs: int | None = None, checkpoint_every: int = 50_000,
+               eval_every: int = 50_000, eval_episodes: int = 32) -> dict[str, Any]:
+    """A new run's resolved configuration (what ``config.yaml`` holds); ConfigError names what is wrong."""
+    from agents.rl import ALGOS, TIER_OF, ConfigError, apply_overrides, load_hyperparams
+
+    if algo not in ALGOS:
+        raise ConfigError(f"unknown algorithm {algo!r}; choose one of {sorted(ALGOS)}")
+    if env not in TIER_OF:
+        raise ConfigError(f"unknown env id {env!r}; choose one of {sorted(TIER_OF)}")
+    config_path = config or DEFAULT_CONFIG[algo]
+    hyper = apply_overrides(load_hyperparams(config_path, env), list(params or []))
+    if n_envs is not None:
+        hyper["n_envs"] = n_envs
+    for key in ("n_envs", "n_timesteps"):
+        if not isinstance(hyper.get(key), int) or hyper[key] < 1:
+            raise ConfigError(f"{key} must be a positive integer, got {hyper.get(key)!r}")
+    timesteps = timesteps if timesteps is not None else hyper["n_timesteps"]
+    if timesteps < 1:
+        raise ConfigError(f"--timesteps must be >= 1, got {timesteps}")
+    for name, value in (("checkpoint_every", checkpoint_every), ("eval_every", eval_every),
+                        ("eval_episodes", eval_episodes)):
+        if not isinstance(value, int) or value < 1:
+            raise ConfigError(f"{name} must be a positive integer, got {value!r}")
+    return {"algo": algo, "env": env, "seed": seed, "timesteps": timesteps, "config_file": str(config_path),
+            "hyperparams": hyper, "checkpoint_every": checkpoint_every, "eval_every": eval_every,
+            "eval_episodes": eval_episodes}
+
+
+def train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progress: bool,
+          extra_callbacks: list | None = None) -> int:
+    """Train (or resume) one run; 0 when finished, 130 when interrupted (a checkpoint is saved first)."""
+    import yaml
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+
+    from agents.rl import ALGOS, ConfigError, make_vec_env, sb3_kwargs
+    from agents.train_callbacks import HuntMetricsCallback, checkpoint_paths, save_checkpoint
+
+    algo_cls = ALGOS[cfg["algo"]]
+    hyper = cfg["hyperparams"]
+    n_envs = hyper["n_envs"]
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    stats = None
+    if resume is not None:
+        stats, buffer = checkpoint_paths(Path(resume))
+    venv = make_vec_env(cfg["env"], n_envs, cfg["seed"], hyper.get("normalize", False), stats=stats)
+    eval_env = make_vec_env(cfg["env"], min(cfg["eval_episodes"], 32), 10_000_000 + cfg["seed"],
+                            hyper.get("normalize", False), stats=stats, training=False)
+    if resume is not None:
+        model = algo_cls.load(str(resume), env=venv, device="cpu", tensorboard_log=str(run_dir / "tb"))
+        if buffer is not None and buffer.is_file() and hasattr(model, "load_replay_buffer"):
+            model.load_replay_buffer(str(buffer))
+    else:
+        try:
+            model = algo_cls(hyper.get("policy", "MlpPolicy"), venv, seed=cfg["seed"], verbose=0, device="cpu",
+                             tensorboard_log=str(run_dir / "tb"), **sb3_kwargs(hyper))
+        except TypeError as exc:
+            raise ConfigError(f"bad hyperparameter for {cfg['algo']}: {exc}") from exc
+    per_env = lambda steps: max(steps // n_envs, 1)  # noqa: E731  (SB3 counts callback calls per env)
+    callbacks = CallbackList([
+        HuntMetricsCallback(), *(extra_callbacks or []),
+        CheckpointCallback(per_env(cfg["checkpoint_every"]), str(run_dir / "checkpoints"), name_prefix="rl_model",
+                           save_replay_buffer=True, save_vecnormalize=True),
+        EvalCallback(eval_env, n_eval_episodes=cfg["eval_episodes"], eval_freq=per_env(cfg["eval_every"]),
+                     best_model_save_path=str(run_dir / "best"), log_path=str(run_dir / "eval"),
+                     deterministic=True, verbose=0),
+    ])
+    remaining = cfg["timesteps"] - model.num_timesteps
+    status = 0
+    # SIGTERM checkpoints like Ctrl-C; only the main thread may set handlers (a Ray Tune trial runs in another)
+    in_main = threading.current_thread() is threading.main_thread()
+    if in_main:
+        previous = signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+    try:
+        if remaining > 0:
+            model.learn(remaining, callback=callbacks, reset_num_timesteps=resume is None,
+                        tb_log_name=cfg["algo"].upper(), progress_bar=progress)
+    except KeyboardInterrupt:
+        path = save_checkpoint(model, run_dir / "checkpoints")
+        print(f"train.py: interrupted at {model.num_timesteps} steps; resume with --resume {path}",
+              file=sys.stderr)
+        status = 130
+    finally:
+        if in_main:
+            signal.signal(signal.SIGTERM, previous)
+    if status == 0:
+        model.save(str(run_dir / "model.zip"))
+        if hasattr(model.get_env(), "obs_rms"):
+            model.get_env().save(str(run_dir / "vecnormalize.pkl"))
+        print(f"trained {cfg['algo']} on {cfg['env']} for {model.num_timesteps} steps: {run_dir / 'model.zip'}")
+    venv.close()
+    eval_env.close()
+    return status
