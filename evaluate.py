@@ -2,11 +2,17 @@
 
     python evaluate.py --agents servo,random,ppo=PATH,sac=PATH --env ID[,ID...] --episodes 200 --seed 10000
                        --out reports/NAME [--video]
+    python evaluate.py --sweep runs/sweeps/NAME [--agents servo] [--episodes N] [--seed S] [--out DIR]
 
 Writes ``report.json`` ({"results": [one row per agent and env], ...}), ``report.md`` (tables and plots),
 PNG plots (capture rate with 95% intervals, time-to-capture distributions, learning curves from the runs'
 TensorBoard logs) and, with ``--video``, a GIF of one episode per agent. Deterministic for a given seed.
 A model's VecNormalize statistics and config are found from its path. Bad input: one line, exit code 2.
+
+``--sweep`` evaluates every finished trial of a sweep dir (train.py --sweep) on the same episodes and reports
+across seeds: IQM, mean, median and optimality gap with stratified bootstrap intervals (rliable style), the
+``--agents`` as references (default: servo), and the trials that failed or were retried. Writes
+``sweep_report.json``, ``sweep_report.md`` and ``sweep_iqm.png`` (default out: reports/sweep-NAME).
 """
 
 from __future__ import annotations
@@ -22,31 +28,66 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
+def _env_ids(text: str | None) -> list[str] | None:
+    from agents.evaluation import ENV_IDS
+    from agents.rl import ConfigError
+
+    if text is None:
+        return None
+    env_ids = [e.strip() for e in text.split(",") if e.strip()]
+    bad = [e for e in env_ids if e not in ENV_IDS]
+    if bad or not env_ids:
+        raise ConfigError(f"unknown env id {bad[0] if bad else ''!r}; choose from {sorted(ENV_IDS)}")
+    return env_ids
+
+
+def evaluate_sweep_cli(args: argparse.Namespace) -> int:
+    from agents.evaluation import parse_agents
+    from agents.sweep_report import evaluate_sweep, write_sweep_report
+
+    sweep_dir = Path(args.sweep)
+    refs = parse_agents(args.agents) if args.agents is not None else parse_agents("servo")
+    report = evaluate_sweep(sweep_dir, args.episodes, args.seed, refs, _env_ids(args.env))
+    out = Path(args.out or f"reports/sweep-{report['sweep']}")
+    write_sweep_report(report, out)
+    for g in report["overall"]:
+        est, lo, hi = g["iqm"]
+        print(f"{g['configuration']}: capture-rate IQM {est:.3f} [{lo:.3f}, {hi:.3f}] over {g['n_runs']} runs")
+    for f in report["failed"]:
+        print(f"evaluate.py: trial {f['trial']} failed and is left out: {f['error']}", file=sys.stderr)
+    print(f"report: {out / 'sweep_report.md'}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = _Parser(prog="evaluate.py", description=__doc__.splitlines()[0])
-    ap.add_argument("--agents", default="servo,random")
-    ap.add_argument("--env", default="AmphibianHunt-v0")
-    ap.add_argument("--episodes", type=int, default=200)
-    ap.add_argument("--seed", type=int, default=10000)
-    ap.add_argument("--out", default="reports/latest")
+    ap.add_argument("--agents", default=None, help="default: servo,random (with --sweep: servo)")
+    ap.add_argument("--env", default=None, help="default: AmphibianHunt-v0 (with --sweep: the sweep's envs)")
+    ap.add_argument("--episodes", type=int, default=None, help="default: 200 (with --sweep: the sweep file's)")
+    ap.add_argument("--seed", type=int, default=None, help="first episode seed; default 10000 (or the sweep's)")
+    ap.add_argument("--out", default=None, help="default: reports/latest (with --sweep: reports/sweep-NAME)")
     ap.add_argument("--video", action="store_true")
+    ap.add_argument("--sweep", default=None, metavar="SWEEP_DIR", help="report across a sweep's seeds")
     args = ap.parse_args(argv)
-    from agents.evaluation import ENV_IDS, evaluate_agent, headline_table, parse_agents, write_report, write_video
+    from agents.evaluation import evaluate_agent, headline_table, parse_agents, write_report, write_video
     from agents.rl import ConfigError
 
     try:
-        specs = parse_agents(args.agents)
-        env_ids = [e.strip() for e in args.env.split(",") if e.strip()]
-        bad = [e for e in env_ids if e not in ENV_IDS]
-        if bad or not env_ids:
-            raise ConfigError(f"unknown env id {bad[0] if bad else ''!r}; choose from {sorted(ENV_IDS)}")
-        if args.episodes < 1:
+        if args.episodes is not None and args.episodes < 1:
             raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
-        out = Path(args.out)
-        rows = [evaluate_agent(s, e, args.episodes, args.seed) for e in env_ids for s in specs]
+        if args.sweep is not None:
+            if args.video:
+                raise ConfigError("--video does not apply with --sweep")
+            return evaluate_sweep_cli(args)
+        specs = parse_agents(args.agents if args.agents is not None else "servo,random")
+        env_ids = _env_ids(args.env) or ["AmphibianHunt-v0"]
+        episodes = args.episodes or 200
+        seed = 10000 if args.seed is None else args.seed
+        out = Path(args.out or "reports/latest")
+        rows = [evaluate_agent(s, e, episodes, seed) for e in env_ids for s in specs]
         out.mkdir(parents=True, exist_ok=True)
-        videos = [write_video(s, env_ids[0], args.seed, out) for s in specs] if args.video else []
-        write_report(rows, specs, out, args.seed, args.episodes, videos)
+        videos = [write_video(s, env_ids[0], seed, out) for s in specs] if args.video else []
+        write_report(rows, specs, out, seed, episodes, videos)
     except ConfigError as exc:
         print(f"evaluate.py: error: {exc}", file=sys.stderr)
         return 2

@@ -2,6 +2,7 @@
 
     python train.py --algo {ppo,sac} --env AmphibianHunt-v0 [--config configs/ppo.yaml] [--timesteps N]
                     [--seed S] [--n-envs N] [--run-dir runs/NAME] [--resume CHECKPOINT] [-p key=value ...]
+    python train.py --sweep configs/sweeps/NAME.yaml [--run-dir runs/sweeps/NAME] [--address RAY_ADDRESS]
 
 A run directory holds: ``config.yaml`` (the resolved configuration, which `evaluate.py` reads back),
 ``model.zip`` + ``vecnormalize.pkl`` (final), ``best/best_model.zip`` (evaluation callback on held-out
@@ -9,12 +10,17 @@ seeds), ``checkpoints/`` (model, VecNormalize statistics and, for SAC, the repla
 TensorBoard: SB3's scalars plus ``charts/capture_rate``, ``charts/time_to_capture_s``,
 ``charts/energy_j`` per episode). Ctrl-C or SIGTERM saves a checkpoint first; ``--resume`` continues the
 same run, step counter and TensorBoard curves included. Bad input: one line on stderr, exit code 2.
+
+``--sweep`` runs a grid of configurations x env ids x seeds on Ray Tune (agents/sweep.py): every trial is
+such a run dir under ``<sweep dir>/trials/``; failed trials are retried from their last checkpoint and
+reported in ``sweep_results.json``. Exit code 1 when a trial still failed after its retries.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 
 class _Parser(argparse.ArgumentParser):
@@ -42,9 +48,40 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--eval-every", type=int, default=50_000, help="env steps between evaluations")
     ap.add_argument("--eval-episodes", type=int, default=32)
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ap.add_argument("--sweep", default=None, metavar="SWEEP_YAML",
+                    help="run a sweep file's grid on Ray Tune (configs/sweeps/NAME.yaml); --run-dir is the sweep dir")
+    ap.add_argument("--address", default=None,
+                    help="with --sweep: an existing Ray cluster ('auto', 'HOST:PORT', 'ray://HOST:10001'); "
+                         "default: a local Ray instance")
+    ap.add_argument("--num-cpus", type=int, default=None, help="with --sweep, local Ray: CPUs to use (default all)")
     ap.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
                     help="override a hyperparameter (YAML value)")
     return ap.parse_args(argv)
+
+
+def run_sweep_cli(args: argparse.Namespace) -> int:
+    """``--sweep``: 0 when every trial finished, 1 when some failed after their retries (listed on stderr)."""
+    from agents.rl import ConfigError
+    from agents.sweep import RESULTS, run_sweep
+    from agents.sweep_spec import load_sweep
+
+    if args.resume is not None or args.param:
+        raise ConfigError("--sweep takes its settings from the sweep file; --resume and -p do not apply")
+    if args.num_cpus is not None and args.num_cpus < 1:
+        raise ConfigError(f"--num-cpus must be >= 1, got {args.num_cpus}")
+    sweep = load_sweep(args.sweep)
+    sweep_dir = Path(args.run_dir or f"runs/sweeps/{sweep.name}")
+    summary = run_sweep(sweep, sweep_dir, address=args.address, num_cpus=args.num_cpus,
+                        verbose=0 if args.no_progress else 1)
+    retried = [r for r in summary["trials"] if r["retries"]]
+    print(f"sweep {sweep.name}: {summary['done']}/{len(summary['trials'])} trials done, "
+          f"{len(retried)} retried; {sweep_dir / RESULTS}")
+    for row in summary["trials"]:
+        if row["status"] != "done":
+            err = row.get("final_error") or (row["attempts"][-1]["error"] if row["attempts"] else "never started")
+            print(f"train.py: trial {row['trial']} failed after {len(row['attempts'])} attempts: {err}",
+                  file=sys.stderr)
+    return 0 if not summary["failed"] else 1
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -53,6 +90,10 @@ def main(argv: list[str] | None = None) -> int:
     from agents.training import resolve, train
 
     try:
+        if args.sweep is not None:
+            return run_sweep_cli(args)
+        if args.address is not None or args.num_cpus is not None:
+            raise ConfigError("--address and --num-cpus only apply with --sweep")
         cfg, run_dir = resolve(args)
         return train(cfg, run_dir, args.resume, progress=not args.no_progress)
     except ConfigError as exc:

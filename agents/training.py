@@ -13,6 +13,7 @@ import re
 import signal
 import sys
 import threading
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -20,14 +21,27 @@ from typing import Any
 DEFAULT_CONFIG = {"ppo": "configs/ppo.yaml", "sac": "configs/sac.yaml"}
 
 
-def latest_checkpoint(run_dir: Path) -> Path | None:
-    """The checkpoint with the most steps in ``run_dir/checkpoints`` (None if there is none)."""
-    best, best_steps = None, -1
+def latest_checkpoint(run_dir: Path, cfg: dict[str, Any] | None = None) -> Path | None:
+    """The complete checkpoint with the most steps in ``run_dir/checkpoints`` (None if there is none).
+
+    SB3 writes the model, then the replay buffer, then the VecNormalize statistics; a process killed in between
+    leaves an incomplete set, which is skipped (as is a truncated zip) so a resume never loses statistics.
+    """
+    from agents.train_callbacks import checkpoint_paths
+
+    found = []
     for path in (Path(run_dir) / "checkpoints").glob("rl_model_*_steps.zip"):
         m = re.fullmatch(r"rl_model_(\d+)_steps", path.stem)
-        if m and int(m.group(1)) > best_steps:
-            best, best_steps = path, int(m.group(1))
-    return best
+        if m and zipfile.is_zipfile(path):
+            found.append((int(m.group(1)), path))
+    for _, path in sorted(found, reverse=True):
+        stats, buffer = checkpoint_paths(path)
+        if cfg is not None and cfg["hyperparams"].get("normalize", False) and stats is None:
+            continue
+        if cfg is not None and cfg["algo"] == "sac" and buffer is None:
+            continue
+        return path
+    return None
 
 
 def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:

@@ -1,0 +1,188 @@
+"""Run a sweep on Ray Tune: locally by default, on an existing Ray cluster when given its address.
+
+Each trial is an ordinary training run in ``<sweep dir>/trials/<name>/`` (config.yaml, tb/, checkpoints/,
+model.zip), so ``train.py --resume`` and ``evaluate.py`` work on it directly. A trial that fails (it raises,
+or its worker process dies) is retried up to ``max_failures`` times by Tune; every attempt resumes from the
+trial's latest checkpoint. Each attempt is logged in the trial's ``attempts.jsonl``; ``sweep_results.json``
+reports every trial's status, attempts and errors. Running the same sweep again skips finished trials and
+resumes the rest. On a multi-node cluster the sweep dir must be on storage every node sees (NFS).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .rl import ConfigError
+from .sweep_spec import Sweep
+from .training import latest_checkpoint
+
+ATTEMPTS = "attempts.jsonl"
+RESULTS = "sweep_results.json"
+
+
+def log_event(run_dir: Path, event: str, **fields: Any) -> None:
+    """Append one line to the trial's attempt log (appends survive a killed process)."""
+    run_dir.mkdir(parents=True, exist_ok=True)
+    with open(run_dir / ATTEMPTS, "a") as f:
+        f.write(json.dumps({"event": event, "time": round(time.time(), 3), **fields}) + "\n")
+
+
+def read_events(run_dir: Path) -> list[dict[str, Any]]:
+    path = Path(run_dir) / ATTEMPTS
+    if not path.is_file():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def trial_status(run_dir: Path) -> dict[str, Any]:
+    """Status from the attempt log: attempts, which of them were lost (no exit recorded) and their errors."""
+    events = read_events(run_dir)
+    starts = [e for e in events if e["event"] == "start"]
+    attempts = []
+    for i, start in enumerate(starts):
+        later = events[events.index(start) + 1:]
+        nxt = next((e for e in later if e["event"] == "start"), None)
+        ends = [e for e in later[: later.index(nxt) if nxt else len(later)] if e["event"] in ("done", "error")]
+        end = ends[0] if ends else None
+        attempts.append({
+            "attempt": i + 1, "pid": start["pid"], "host": start["host"], "resumed_from": start["resumed_from"],
+            "outcome": end["event"] if end else "lost",
+            "error": (end or {}).get("error") or (None if end else "worker died (no exit recorded)"),
+            "timesteps": (end or {}).get("timesteps"),
+        })
+    done = bool(attempts) and attempts[-1]["outcome"] == "done" and (Path(run_dir) / "model.zip").is_file()
+    return {"status": "done" if done else ("failed" if attempts else "pending"), "attempts": attempts}
+
+
+class _TuneReport:
+    """SB3 callback that reports progress to Tune every ``every`` env steps (Tune's status table)."""
+
+    def __new__(cls, every: int):
+        from ray import tune
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class TuneReport(BaseCallback):
+            def __init__(self) -> None:
+                super().__init__()
+                self.last = 0
+
+            def _on_step(self) -> bool:
+                if self.num_timesteps - self.last >= every:
+                    self.last = self.num_timesteps
+                    tune.report({"timesteps": self.num_timesteps, "finished": 0})
+                return True
+
+        return TuneReport()
+
+
+def run_trial(config: dict[str, Any], cells: dict[str, dict[str, Any]]) -> None:
+    """Ray Tune trainable: one attempt at one trial, resumed from the trial's latest checkpoint."""
+    import torch
+    from ray import tune
+
+    from .training import train
+
+    config = cells[config["trial"]]  # the grid cell: {"run_dir", "cfg", "cpus"}
+    run_dir = Path(config["run_dir"])
+    cfg = config["cfg"]
+    torch.set_num_threads(max(1, int(config["cpus"])))
+    ckpt = latest_checkpoint(run_dir, cfg)
+    log_event(run_dir, "start", pid=os.getpid(), host=socket.gethostname(),
+              resumed_from=str(ckpt) if ckpt is not None else None)
+    try:
+        status = train(cfg, run_dir, ckpt, progress=False, extra_callbacks=[_TuneReport(cfg["checkpoint_every"])])
+    except Exception as exc:
+        log_event(run_dir, "error", error=f"{type(exc).__name__}: {exc}")
+        raise
+    if status != 0:
+        log_event(run_dir, "error", error=f"training stopped with status {status}")
+        raise RuntimeError(f"trial {run_dir.name} stopped with status {status}")
+    from stable_baselines3.common.save_util import load_from_zip_file
+
+    data, _, _ = load_from_zip_file(run_dir / "model.zip", load_data=True, device="cpu")
+    log_event(run_dir, "done", timesteps=int(data["num_timesteps"]))
+    tune.report({"timesteps": int(data["num_timesteps"]), "finished": 1})
+
+
+def _check_sweep_dir(sweep: Sweep, sweep_dir: Path) -> None:
+    """A sweep dir belongs to one sweep: refuse to mix trials of a different grid into it."""
+    saved = sweep_dir / "sweep.yaml"
+    if saved.is_file():
+        old = yaml.safe_load(saved.read_text())
+        if old != sweep.source:
+            raise ConfigError(f"{sweep_dir} holds a different sweep ({old.get('name', '?')!r}); "
+                              "use a new --run-dir or the same sweep file")
+    sweep_dir.mkdir(parents=True, exist_ok=True)
+    saved.write_text(yaml.safe_dump(sweep.source, sort_keys=False))
+
+
+def write_results(sweep: Sweep, sweep_dir: Path, tune_errors: dict[str, str]) -> dict[str, Any]:
+    rows = []
+    for trial in sweep.trials:
+        run_dir = sweep.trial_dir(sweep_dir, trial)
+        st = trial_status(run_dir)
+        if trial.name in tune_errors and st["status"] != "done":
+            st["status"] = "failed"
+            st["final_error"] = tune_errors[trial.name]
+        rows.append({"trial": trial.name, "configuration": trial.configuration, "algo": trial.algo,
+                     "env": trial.env, "seed": trial.seed, "run_dir": str(run_dir.relative_to(sweep_dir)),
+                     "timesteps": trial.cfg["timesteps"], **st,
+                     "retries": max(len(st["attempts"]) - 1, 0)})
+    summary = {"sweep": sweep.name, "trials": rows, "evaluation": sweep.evaluation,
+               "done": sum(r["status"] == "done" for r in rows),
+               "failed": [r["trial"] for r in rows if r["status"] != "done"]}
+    (sweep_dir / RESULTS).write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpus: int | None = None,
+              verbose: int = 1) -> dict[str, Any]:
+    """Run every unfinished trial of ``sweep`` on Ray Tune; returns (and writes) ``sweep_results.json``."""
+    try:
+        import ray
+        from ray import tune
+    except ImportError as exc:
+        raise ConfigError("--sweep needs Ray Tune: pip install -e '.[sweep]'") from exc
+
+    sweep_dir = Path(sweep_dir).resolve()
+    _check_sweep_dir(sweep, sweep_dir)
+    todo = [t for t in sweep.trials if trial_status(sweep.trial_dir(sweep_dir, t))["status"] != "done"]
+    tune_errors: dict[str, str] = {}
+    if todo:
+        os.environ.setdefault("RAY_CHDIR_TO_TRIAL_DIR", "0")  # trials use absolute paths; keep the cwd
+        started_here = not ray.is_initialized()
+        if started_here:
+            try:
+                ray.init(address=address, num_cpus=num_cpus if address is None else None,
+                         include_dashboard=False, log_to_driver=verbose > 0)
+            except (ConnectionError, ValueError, RuntimeError) as exc:
+                raise ConfigError(f"cannot reach Ray at --address {address!r}: {exc}") from exc
+        try:
+            # the grid searches trial names (Tune's table shows them); the cells travel once, by object store
+            cells = {t.name: {"run_dir": str(sweep.trial_dir(sweep_dir, t)), "cfg": t.cfg,
+                              "cpus": sweep.cpus_per_trial} for t in todo}
+            tuner = tune.Tuner(
+                tune.with_resources(tune.with_parameters(run_trial, cells=cells), {"cpu": sweep.cpus_per_trial}),
+                param_space={"trial": tune.grid_search([t.name for t in todo])},
+                tune_config=tune.TuneConfig(max_concurrent_trials=sweep.max_concurrent_trials,
+                                            trial_name_creator=lambda tr: tr.config["trial"],
+                                            trial_dirname_creator=lambda tr: tr.config["trial"]),
+                run_config=tune.RunConfig(name=sweep.name, storage_path=str(sweep_dir / "tune"), verbose=verbose,
+                                          failure_config=tune.FailureConfig(max_failures=sweep.max_failures)),
+            )
+            results = tuner.fit()
+            for result in results:
+                if result.error is not None:
+                    tune_errors[result.config["trial"]] = f"{type(result.error).__name__}: " + \
+                        str(result.error).strip().splitlines()[-1][:300]
+        finally:
+            if started_here:
+                ray.shutdown()
+    return write_results(sweep, sweep_dir, tune_errors)

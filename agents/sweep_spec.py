@@ -1,0 +1,160 @@
+"""Sweep files: a grid of configurations x env ids x seeds, each cell one ordinary training run (a trial).
+
+A sweep YAML (``configs/sweeps/NAME.yaml``)::
+
+    name: headline                      # default: the file's stem
+    seeds: [0, 1, 2, 3, 4]              # or a count: 5 means 0..4
+    envs: [AmphibianHuntEasy-v0, AmphibianHunt-v0, AmphibianHuntHard-v0]
+    configurations:                     # name -> train.py settings
+      ppo: {algo: ppo, timesteps: 3000000}
+      sac: {algo: sac, config: configs/sac.yaml, timesteps: 1000000, n_envs: 8, params: {learning_starts: 10000}}
+    trial: {checkpoint_every: 50000, eval_every: 50000, eval_episodes: 32}   # per-run train.py options
+    resources: {cpus_per_trial: 1}      # Ray resources a trial reserves
+    max_failures: 2                     # retries of a failed trial (its worker died, it raised)
+    max_concurrent_trials: null         # null: as many as the resources allow
+    evaluation: {episodes: 100, seed: 10000}   # what evaluate.py --sweep uses by default
+
+Trials are named ``<configuration>-<env id>-s<seed>`` and run in ``<sweep dir>/trials/<name>/``.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .rl import ALGOS, TIER_OF, ConfigError
+from .training import DEFAULT_CONFIG, run_config
+
+ROOT = Path(__file__).resolve().parents[1]
+TOP_KEYS = {"name", "description", "seeds", "envs", "configurations", "trial", "resources", "max_failures",
+            "max_concurrent_trials", "evaluation"}
+CONFIG_KEYS = {"algo", "config", "timesteps", "n_envs", "params"}
+TRIAL_KEYS = {"checkpoint_every", "eval_every", "eval_episodes"}
+
+
+@dataclass(frozen=True)
+class Trial:
+    name: str
+    configuration: str
+    algo: str
+    env: str
+    seed: int
+    cfg: dict[str, Any]  # the run's resolved config.yaml
+
+
+@dataclass
+class Sweep:
+    name: str
+    trials: list[Trial]
+    cpus_per_trial: float = 1.0
+    max_failures: int = 2
+    max_concurrent_trials: int | None = None
+    evaluation: dict[str, int] = field(default_factory=lambda: {"episodes": 100, "seed": 10000})
+    source: dict[str, Any] = field(default_factory=dict)  # the YAML as read, saved as sweep.yaml
+
+    def trial_dir(self, sweep_dir: Path, trial: Trial) -> Path:
+        return Path(sweep_dir) / "trials" / trial.name
+
+
+def _positive_int(value: Any, name: str, allow_zero: bool = False) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < (0 if allow_zero else 1):
+        raise ConfigError(f"{name} must be {'a non-negative' if allow_zero else 'a positive'} integer, got {value!r}")
+    return value
+
+
+def _mapping(value: Any, name: str, allowed: set[str]) -> dict[str, Any]:
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise ConfigError(f"{name} must be a mapping, got {value!r}")
+    unknown = sorted(set(value) - allowed)
+    if unknown:
+        raise ConfigError(f"unknown key {name}.{unknown[0]}; allowed: {sorted(allowed)}")
+    return value
+
+
+def _config_path(value: Any, algo: str, where: Path) -> str:
+    """Config files resolve against the project root (then the sweep file's folder): workers may run elsewhere."""
+    rel = Path(value) if value is not None else Path(DEFAULT_CONFIG[algo])
+    if rel.is_absolute():
+        return str(rel)
+    for base in (ROOT, where):
+        if (base / rel).is_file():
+            return str((base / rel).resolve())
+    raise ConfigError(f"config file not found: {rel}")
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Read and check a sweep file; ConfigError names the bad key (before any trial starts)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"sweep file not found: {path}")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"malformed sweep file {path}: {str(exc).splitlines()[0]}") from exc
+    data = _mapping(data, "sweep", TOP_KEYS)
+    name = str(data.get("name") or path.stem)
+    if not name.replace("-", "").replace("_", "").isalnum():
+        raise ConfigError(f"name must be letters, digits, '-' or '_', got {name!r}")
+    seeds = data.get("seeds", 5)
+    if isinstance(seeds, int) and not isinstance(seeds, bool):
+        seeds = list(range(_positive_int(seeds, "seeds")))
+    if not isinstance(seeds, list) or not seeds:
+        raise ConfigError(f"seeds must be a count or a non-empty list of integers, got {seeds!r}")
+    seeds = [_positive_int(s, "seeds[]", allow_zero=True) for s in seeds]
+    if len(set(seeds)) != len(seeds):
+        raise ConfigError(f"seeds must not repeat, got {seeds}")
+    env_ids = data.get("envs")
+    if not isinstance(env_ids, list) or not env_ids:
+        raise ConfigError(f"envs must be a non-empty list of env ids, got {env_ids!r}")
+    for env_id in env_ids:
+        if env_id not in TIER_OF:
+            raise ConfigError(f"unknown env id in envs: {env_id!r}; choose from {sorted(TIER_OF)}")
+    configs = data.get("configurations")
+    if not isinstance(configs, dict) or not configs:
+        raise ConfigError("configurations must be a non-empty mapping of name -> settings")
+    trial_opts = _mapping(data.get("trial"), "trial", TRIAL_KEYS)
+    resources = _mapping(data.get("resources"), "resources", {"cpus_per_trial"})
+    cpus = resources.get("cpus_per_trial", 1)
+    if isinstance(cpus, bool) or not isinstance(cpus, (int, float)) or not cpus > 0:
+        raise ConfigError(f"resources.cpus_per_trial must be a positive number, got {cpus!r}")
+    max_failures = _positive_int(data.get("max_failures", 2), "max_failures", allow_zero=True)
+    concurrent = data.get("max_concurrent_trials")
+    if concurrent is not None:
+        concurrent = _positive_int(concurrent, "max_concurrent_trials")
+    evaluation = {"episodes": 100, "seed": 10000, **_mapping(data.get("evaluation"), "evaluation",
+                                                             {"episodes", "seed"})}
+    _positive_int(evaluation["episodes"], "evaluation.episodes")
+    _positive_int(evaluation["seed"], "evaluation.seed", allow_zero=True)
+
+    trials = []
+    for cname, settings in configs.items():
+        if not str(cname).replace("-", "").replace("_", "").isalnum():
+            raise ConfigError(f"configuration names must be letters, digits, '-' or '_', got {cname!r}")
+        settings = _mapping(settings, f"configurations.{cname}", CONFIG_KEYS)
+        algo = settings.get("algo")
+        if algo not in ALGOS:
+            raise ConfigError(f"configurations.{cname}.algo must be one of {sorted(ALGOS)}, got {algo!r}")
+        params = _mapping(settings.get("params"), f"configurations.{cname}.params", set(settings.get("params") or {}))
+        overrides = [f"{k}={json.dumps(v)}" for k, v in params.items()]  # JSON is YAML: apply_overrides parses it
+        timesteps = settings.get("timesteps")
+        if timesteps is not None:
+            _positive_int(timesteps, f"configurations.{cname}.timesteps")
+        n_envs = settings.get("n_envs")
+        if n_envs is not None:
+            _positive_int(n_envs, f"configurations.{cname}.n_envs")
+        config_file = _config_path(settings.get("config"), algo, path.parent)
+        for env_id in env_ids:
+            for seed in seeds:
+                try:
+                    cfg = run_config(algo, env_id, seed, timesteps, config_file, overrides, n_envs, **trial_opts)
+                except ConfigError as exc:
+                    raise ConfigError(f"configurations.{cname}: {exc}") from exc
+                cfg["sweep"] = {"name": name, "configuration": cname}
+                trials.append(Trial(f"{cname}-{env_id}-s{seed}", str(cname), algo, env_id, seed, cfg))
+    return Sweep(name, trials, float(cpus), max_failures, concurrent, evaluation, data)
