@@ -7,6 +7,7 @@ and ``charts/energy_j`` (actuator work per episode), averaged over the episodes 
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -56,14 +57,42 @@ def checkpoint_paths(ckpt: Path) -> tuple[Path | None, Path | None]:
 
 
 def save_checkpoint(model: BaseAlgorithm, folder: Path, prefix: str = "rl_model") -> Path:
-    """Save model, VecNormalize statistics and (SAC) replay buffer under CheckpointCallback's names."""
-    folder.mkdir(parents=True, exist_ok=True)
+    """Save model, VecNormalize statistics and (SAC) replay buffer under CheckpointCallback's names.
+
+    Atomic per checkpoint: every file is written under a temporary name and renamed, the model zip last, so a
+    process killed mid-save leaves no zip (and a zip on disk always has its statistics and buffer beside it).
+    """
+    folder = Path(folder)
+    tmp = folder / ".partial"
+    tmp.mkdir(parents=True, exist_ok=True)
     steps = model.num_timesteps
-    path = folder / f"{prefix}_{steps}_steps.zip"
-    model.save(str(path))
     env = model.get_env()
-    if env is not None and hasattr(env, "obs_rms"):
-        env.save(str(folder / f"{prefix}_vecnormalize_{steps}_steps.pkl"))
     if hasattr(model, "save_replay_buffer") and getattr(model, "replay_buffer", None) is not None:
-        model.save_replay_buffer(str(folder / f"{prefix}_replay_buffer_{steps}_steps.pkl"))
-    return path
+        name = f"{prefix}_replay_buffer_{steps}_steps.pkl"
+        model.save_replay_buffer(str(tmp / name))
+        os.replace(tmp / name, folder / name)
+    if env is not None and hasattr(env, "obs_rms"):
+        name = f"{prefix}_vecnormalize_{steps}_steps.pkl"
+        env.save(str(tmp / name))
+        os.replace(tmp / name, folder / name)
+    name = f"{prefix}_{steps}_steps.zip"
+    model.save(str(tmp / name))
+    os.replace(tmp / name, folder / name)
+    return folder / name
+
+
+class CheckpointEvery(BaseCallback):
+    """Atomic checkpoints (save_checkpoint) every ``every`` env steps, counted over all envs."""
+
+    def __init__(self, every: int, folder: Path) -> None:
+        super().__init__()
+        self.every, self.folder, self.last = every, Path(folder), 0
+
+    def _init_callback(self) -> None:
+        self.last = self.num_timesteps  # a resumed run counts from where it stopped
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps - self.last >= self.every:
+            self.last = self.num_timesteps
+            save_checkpoint(self.model, self.folder)
+        return True

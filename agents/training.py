@@ -24,8 +24,8 @@ DEFAULT_CONFIG = {"ppo": "configs/ppo.yaml", "sac": "configs/sac.yaml"}
 def latest_checkpoint(run_dir: Path, cfg: dict[str, Any] | None = None) -> Path | None:
     """The complete checkpoint with the most steps in ``run_dir/checkpoints`` (None if there is none).
 
-    SB3 writes the model, then the replay buffer, then the VecNormalize statistics; a process killed in between
-    leaves an incomplete set, which is skipped (as is a truncated zip) so a resume never loses statistics.
+    save_checkpoint writes the zip last and atomically; sets that still lack their statistics or replay buffer
+    (SB3's own CheckpointCallback is not atomic) are skipped, as is a truncated zip, so a resume never loses them.
     """
     from agents.train_callbacks import checkpoint_paths
 
@@ -101,10 +101,10 @@ def train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progres
           extra_callbacks: list | None = None) -> int:
     """Train (or resume) one run; 0 when finished, 130 when interrupted (a checkpoint is saved first)."""
     import yaml
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
 
     from agents.rl import ALGOS, ConfigError, make_vec_env, sb3_kwargs
-    from agents.train_callbacks import HuntMetricsCallback, checkpoint_paths, save_checkpoint
+    from agents.train_callbacks import CheckpointEvery, HuntMetricsCallback, checkpoint_paths, save_checkpoint
 
     algo_cls = ALGOS[cfg["algo"]]
     hyper = cfg["hyperparams"]
@@ -130,8 +130,7 @@ def train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progres
     per_env = lambda steps: max(steps // n_envs, 1)  # noqa: E731  (SB3 counts callback calls per env)
     callbacks = CallbackList([
         HuntMetricsCallback(), *(extra_callbacks or []),
-        CheckpointCallback(per_env(cfg["checkpoint_every"]), str(run_dir / "checkpoints"), name_prefix="rl_model",
-                           save_replay_buffer=True, save_vecnormalize=True),
+        CheckpointEvery(cfg["checkpoint_every"], run_dir / "checkpoints"),
         EvalCallback(eval_env, n_eval_episodes=cfg["eval_episodes"], eval_freq=per_env(cfg["eval_every"]),
                      best_model_save_path=str(run_dir / "best"), log_path=str(run_dir / "eval"),
                      deterministic=True, verbose=0),

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.xdist_group("train_eval")  # one worker trains the shared tiny run once
 TINY = ["--env", "AmphibianHuntEasy-v0", "--n-envs", "4", "--checkpoint-every", "256", "--eval-every", "256",
         "--eval-episodes", "2", "--no-progress"]
 ALGO_ARGS = {"ppo": ["-p", "n_steps=64", "-p", "batch_size=128", "-p", "n_epochs=1"],

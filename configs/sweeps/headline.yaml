@@ -1,0 +1,15 @@
+# The benchmark's headline: PPO and SAC on every tier over 5 seeds (30 trials), on Ray Tune.
+#   python train.py --sweep configs/sweeps/headline.yaml [--address auto]   # -> runs/sweeps/headline/
+#   python evaluate.py --sweep runs/sweeps/headline                         # -> reports/sweep-headline/
+# Cost on the 2-core reference machine: a PPO trial ~6 min (3M steps at ~8.7k steps/s), a SAC trial ~2 h
+# (2M steps at ~270 steps/s), about 31 h in all one trial per core; a cluster runs the grid in parallel.
+name: headline
+seeds: [0, 1, 2, 3, 4]
+envs: [AmphibianHuntEasy-v0, AmphibianHunt-v0, AmphibianHuntHard-v0]
+configurations:
+  ppo: {algo: ppo, config: configs/ppo.yaml, timesteps: 3000000}
+  sac: {algo: sac, config: configs/sac.yaml, timesteps: 2000000}
+trial: {checkpoint_every: 100000, eval_every: 100000, eval_episodes: 32}
+resources: {cpus_per_trial: 1}
+max_failures: 2
+evaluation: {episodes: 200, seed: 10000}

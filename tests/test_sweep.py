@@ -1,0 +1,248 @@
+"""Sweeps on Ray Tune (train.py --sweep) and their report across seeds (evaluate.py --sweep), tiny budgets."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from agents.rl import ConfigError
+from agents.sweep_spec import load_sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.xdist_group("sweep")  # one worker builds the module's sweep once
+
+TINY = {
+    "name": "tiny",
+    "seeds": [0, 1],
+    "envs": ["AmphibianHuntEasy-v0"],
+    # 30k steps at ~1-3k steps/s leave seconds to kill a worker after its first checkpoint
+    "configurations": {"ppo": {"algo": "ppo", "timesteps": 30000, "n_envs": 4,
+                               "params": {"n_steps": 64, "batch_size": 128, "n_epochs": 1}}},
+    "trial": {"checkpoint_every": 512, "eval_every": 8192, "eval_episodes": 2},
+    "resources": {"cpus_per_trial": 1},
+    "max_failures": 1,
+    "evaluation": {"episodes": 3, "seed": 10000},
+}
+KILLED = "ppo-AmphibianHuntEasy-v0-s0"
+
+
+def write(path: Path, data: dict) -> Path:
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def cli(*args: str, timeout: int = 400) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def killed_sweep(tmp_path_factory):
+    """The 2-trial sweep; trial s0's Ray worker is SIGKILLed once its first checkpoint zip (written last) exists."""
+    base = tmp_path_factory.mktemp("sweep")
+    spec, out = write(base / "tiny.yaml", TINY), base / "out"
+    proc = subprocess.Popen([sys.executable, "train.py", "--sweep", str(spec), "--run-dir", str(out),
+                             "--no-progress"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    trial, killed = out / "trials" / KILLED, None
+    deadline = time.time() + 240
+    while killed is None and time.time() < deadline and proc.poll() is None:
+        log = trial / "attempts.jsonl"
+        if log.is_file() and list((trial / "checkpoints").glob("rl_model_*_steps.zip")):
+            killed = json.loads(log.read_text().splitlines()[0])["pid"]
+            os.kill(killed, signal.SIGKILL)
+        time.sleep(0.1)
+    output, _ = proc.communicate(timeout=400)
+    return {"spec": spec, "out": out, "rc": proc.returncode, "output": output, "killed": killed}
+
+
+def test_a_killed_trial_is_retried_from_its_checkpoint_and_the_sweep_finishes(killed_sweep):
+    assert killed_sweep["killed"] is not None, "the trial finished before a checkpoint appeared"
+    assert killed_sweep["rc"] == 0, killed_sweep["output"][-3000:]
+    results = json.loads((killed_sweep["out"] / "sweep_results.json").read_text())
+    rows = {r["trial"]: r for r in results["trials"]}
+    assert set(rows) == {KILLED, "ppo-AmphibianHuntEasy-v0-s1"} and results["failed"] == []
+    killed = rows[KILLED]
+    assert killed["status"] == "done" and killed["retries"] == 1 and len(killed["attempts"]) == 2
+    first, second = killed["attempts"]
+    assert first["pid"] == killed_sweep["killed"] and first["outcome"] == "lost"
+    assert second["outcome"] == "done" and second["resumed_from"] and "checkpoints/rl_model_" in second["resumed_from"]
+    untouched = rows["ppo-AmphibianHuntEasy-v0-s1"]
+    assert untouched["retries"] == 0 and untouched["attempts"][0]["resumed_from"] is None
+    from stable_baselines3 import PPO
+
+    for row in rows.values():  # each trial is an ordinary run: full budget, its config, TensorBoard logs
+        run = killed_sweep["out"] / row["run_dir"]
+        assert PPO.load(run / "model.zip", device="cpu").num_timesteps >= 30000
+        cfg = yaml.safe_load((run / "config.yaml").read_text())
+        assert cfg["seed"] == row["seed"] and cfg["sweep"] == {"name": "tiny", "configuration": "ppo"}
+        assert list(run.glob("tb/*/events.out.tfevents.*"))
+    # the resumed run continues one TensorBoard run rather than starting a second
+    assert len(list((killed_sweep["out"] / killed["run_dir"]).glob("tb/*"))) == 1
+
+
+def test_sweep_results_reach_the_report_across_seeds(killed_sweep, tmp_path):
+    out = cli("evaluate.py", "--sweep", str(killed_sweep["out"]), "--out", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    report = json.loads((tmp_path / "sweep_report.json").read_text())
+    assert report["episodes"] == 3 and report["seed"] == 10000  # the sweep file's evaluation settings
+    (group,) = report["per_env"]
+    assert group["configuration"] == "ppo" and group["n_runs"] == 2
+    runs = {r["seed"]: r for r in report["runs"]}
+    assert sorted(runs) == [0, 1] and sorted(group["scores"]) == sorted(round(r["capture_rate"], 4)
+                                                                         for r in runs.values())
+    # a run's score is the same evaluation evaluate.py gives its model alone
+    from agents.evaluation import AgentSpec, evaluate_agent
+
+    model = killed_sweep["out"] / "trials" / KILLED / "model.zip"
+    alone = evaluate_agent(AgentSpec("ppo", "ppo", model), "AmphibianHuntEasy-v0", 3, 10000)
+    assert runs[0]["capture_rate"] == alone["capture_rate"]
+    est, lo, hi = report["overall"][0]["iqm"]
+    assert lo <= est <= hi
+    assert [r["agent"] for r in report["references"]] == ["servo"]
+    assert report["retried"][0]["trial"] == KILLED and report["failed"] == []
+    md = (tmp_path / "sweep_report.md").read_text()
+    assert "retried ppo-AmphibianHuntEasy-v0-s0" in md and (tmp_path / "sweep_iqm.png").stat().st_size > 1000
+
+
+def test_running_a_finished_sweep_again_starts_nothing(killed_sweep):
+    before = (killed_sweep["out"] / "trials" / KILLED / "attempts.jsonl").read_text()
+    t0 = time.time()
+    out = cli("train.py", "--sweep", str(killed_sweep["spec"]), "--run-dir", str(killed_sweep["out"]),
+              "--no-progress")
+    assert out.returncode == 0, out.stderr
+    assert "2/2 trials done" in out.stdout
+    assert (killed_sweep["out"] / "trials" / KILLED / "attempts.jsonl").read_text() == before
+    assert time.time() - t0 < 60
+
+
+def test_a_trial_that_keeps_failing_is_retried_and_reported(tmp_path):
+    bad = {**TINY, "name": "bad", "seeds": [0], "max_failures": 1,
+           "configurations": {"broken": {"algo": "ppo", "timesteps": 256, "n_envs": 2,
+                                         "params": {"no_such_sb3_argument": 1}}}}
+    out = cli("train.py", "--sweep", str(write(tmp_path / "bad.yaml", bad)), "--run-dir", str(tmp_path / "o"),
+              "--no-progress")
+    assert out.returncode == 1, out.stdout[-2000:]
+    assert "trial broken-AmphibianHuntEasy-v0-s0 failed after 2 attempts" in out.stderr
+    assert "no_such_sb3_argument" in out.stderr
+    results = json.loads((tmp_path / "o" / "sweep_results.json").read_text())
+    (row,) = results["trials"]
+    assert row["status"] == "failed" and [a["outcome"] for a in row["attempts"]] == ["error", "error"]
+    assert results["failed"] == ["broken-AmphibianHuntEasy-v0-s0"]
+    rep = cli("evaluate.py", "--sweep", str(tmp_path / "o"), "--out", str(tmp_path / "r"), "--agents", "servo")
+    assert rep.returncode == 0, rep.stderr
+    report = json.loads((tmp_path / "r" / "sweep_report.json").read_text())
+    assert report["per_env"] == [] and report["failed"][0]["attempts"] == 2
+    assert "FAILED broken-AmphibianHuntEasy-v0-s0" in (tmp_path / "r" / "sweep_report.md").read_text()
+
+
+def test_the_headline_sweep_covers_ppo_and_sac_on_every_tier_with_five_seeds():
+    from agents.rl import TIER_OF
+
+    sweep = load_sweep(ROOT / "configs" / "sweeps" / "headline.yaml")
+    cells = {(t.algo, t.env) for t in sweep.trials}
+    assert cells == {(a, e) for a in ("ppo", "sac") for e in TIER_OF}
+    for algo, env in cells:
+        seeds = [t.seed for t in sweep.trials if (t.algo, t.env) == (algo, env)]
+        assert len(seeds) >= 5 and len(set(seeds)) == len(seeds)
+    assert len({t.name for t in sweep.trials}) == len(sweep.trials)
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"envs": ["Nope-v0"]}, "unknown env id in envs: 'Nope-v0'"),
+    ({"seeds": [0, 0]}, "seeds must not repeat"),
+    ({"seeds": 0}, "seeds must be a positive integer"),
+    ({"colour": 1}, "unknown key sweep.colour"),
+    ({"configurations": {"x": {"algo": "dqn"}}}, "configurations.x.algo must be one of"),
+    ({"configurations": {"x": {"algo": "ppo", "timesteps": -5}}}, "configurations.x.timesteps must be a positive"),
+    ({"configurations": {"x": {"algo": "ppo", "lr": 1}}}, "unknown key configurations.x.lr"),
+    ({"trial": {"eval_every": 0}}, "eval_every must be a positive integer"),
+    ({"resources": {"cpus_per_trial": 0}}, "resources.cpus_per_trial must be a positive number"),
+    ({"max_failures": -1}, "max_failures must be a non-negative integer"),
+])
+def test_bad_sweep_files_name_the_key(tmp_path, change, message):
+    with pytest.raises(ConfigError, match=message.replace(".", r"\.").replace("(", r"\(")):
+        load_sweep(write(tmp_path / "s.yaml", {**TINY, **change}))
+
+
+def test_sweep_cli_errors_are_one_line_exit_2(tmp_path):
+    out = cli("train.py", "--sweep", str(tmp_path / "missing.yaml"))
+    assert out.returncode == 2
+    assert out.stderr.strip() == f"train.py: error: sweep file not found: {tmp_path}/missing.yaml"
+    out = cli("train.py", "--address", "auto")
+    assert out.returncode == 2 and "only apply with --sweep" in out.stderr and len(out.stderr.splitlines()) == 1
+    out = cli("evaluate.py", "--sweep", str(tmp_path))
+    assert out.returncode == 2 and "not a sweep dir" in out.stderr and len(out.stderr.splitlines()) == 1
+
+
+def test_a_sweep_dir_refuses_a_different_sweep(tmp_path):
+    from agents.sweep import _check_sweep_dir
+
+    _check_sweep_dir(load_sweep(write(tmp_path / "a.yaml", TINY)), tmp_path / "o")
+    other = load_sweep(write(tmp_path / "b.yaml", {**TINY, "seeds": [5, 6]}))
+    with pytest.raises(ConfigError, match="holds a different sweep"):
+        _check_sweep_dir(other, tmp_path / "o")
+
+
+def test_trial_names_and_configs_follow_the_grid(tmp_path):
+    spec = {**TINY, "seeds": 3, "envs": ["AmphibianHuntEasy-v0", "AmphibianHuntHard-v0"],
+            "configurations": {"a": {"algo": "ppo", "params": {"learning_rate": 0.001}},
+                               "b": {"algo": "sac", "timesteps": 777}}}
+    sweep = load_sweep(write(tmp_path / "g.yaml", spec))
+    assert len(sweep.trials) == 2 * 2 * 3
+    names = [t.name for t in sweep.trials]
+    assert names[0] == "a-AmphibianHuntEasy-v0-s0" and names[-1] == "b-AmphibianHuntHard-v0-s2"
+    a = next(t for t in sweep.trials if t.configuration == "a")
+    assert a.cfg["hyperparams"]["learning_rate"] == 0.001 and a.cfg["timesteps"] == 3_000_000  # from ppo.yaml
+    assert Path(a.cfg["config_file"]).is_absolute()  # workers may run from another directory
+    assert all(t.cfg["timesteps"] == 777 and t.algo == "sac" for t in sweep.trials if t.configuration == "b")
+
+
+def test_latest_checkpoint_skips_incomplete_sets(tmp_path):
+    import zipfile
+
+    from agents.training import latest_checkpoint
+
+    ck = tmp_path / "checkpoints"
+    ck.mkdir()
+    for steps in (100, 200):
+        with zipfile.ZipFile(ck / f"rl_model_{steps}_steps.zip", "w") as z:
+            z.writestr("data", "{}")
+    (ck / "rl_model_vecnormalize_100_steps.pkl").write_bytes(b"x")
+    (ck / "rl_model_300_steps.zip").write_bytes(b"PK\x03\x04truncated")  # a zip cut off mid-write
+    cfg = {"algo": "ppo", "hyperparams": {"normalize": True}}
+    assert latest_checkpoint(tmp_path, cfg).name == "rl_model_100_steps.zip"  # 200 lacks its statistics
+    assert latest_checkpoint(tmp_path).name == "rl_model_200_steps.zip"
+    assert latest_checkpoint(tmp_path, {"algo": "sac", "hyperparams": {}}) is None  # no replay buffer saved
+
+
+def test_a_save_killed_midway_leaves_no_checkpoint_zip(tmp_path, monkeypatch):
+    from stable_baselines3 import PPO
+
+    tmp_path = tmp_path / "checkpoints"  # latest_checkpoint looks in <run dir>/checkpoints
+
+    from agents.rl import make_vec_env
+    from agents.train_callbacks import save_checkpoint
+
+    venv = make_vec_env("AmphibianHuntEasy-v0", 2, 0, normalize=True)
+    model = PPO("MlpPolicy", venv, n_steps=16, batch_size=32, device="cpu")
+    path = save_checkpoint(model, tmp_path)
+    assert path.name == "rl_model_0_steps.zip" and (tmp_path / "rl_model_vecnormalize_0_steps.pkl").is_file()
+    assert list((tmp_path / ".partial").iterdir()) == []  # nothing half-written left behind
+    model.num_timesteps = 64
+
+    def die(*args, **kwargs):
+        raise KeyboardInterrupt("killed while writing the model")
+
+    monkeypatch.setattr(model, "save", die)
+    with pytest.raises(KeyboardInterrupt):
+        save_checkpoint(model, tmp_path)
+    assert not (tmp_path / "rl_model_64_steps.zip").exists()  # the statistics were written, the zip never
+    from agents.training import latest_checkpoint
+
+    assert latest_checkpoint(tmp_path.parent).name == "rl_model_0_steps.zip"
+    venv.close()
