@@ -246,3 +246,35 @@ def test_a_save_killed_midway_leaves_no_checkpoint_zip(tmp_path, monkeypatch):
 
     assert latest_checkpoint(tmp_path.parent).name == "rl_model_0_steps.zip"
     venv.close()
+
+
+def test_a_sweep_runs_on_an_existing_ray_cluster_given_its_address(tmp_path):
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    ray_bin = Path(sys.executable).with_name("ray")
+    # --block: the head lives as long as this process; terminating it stops the cluster's processes
+    head = subprocess.Popen([str(ray_bin), "start", "--head", f"--port={port}", "--num-cpus=1",
+                             "--include-dashboard=false", "--block"], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline, seen = time.time() + 90, ""
+        while "Ray runtime started" not in seen and time.time() < deadline and head.poll() is None:
+            seen += head.stdout.readline()
+        assert "Ray runtime started" in seen, seen[-2000:]
+        one = {**TINY, "name": "oncluster", "seeds": [3],
+               "configurations": {"ppo": {**TINY["configurations"]["ppo"], "timesteps": 1024}}}
+        env = {**os.environ, "RAY_AUTH_MODE": "token"}  # the head enables token auth; the token is ~/.ray's
+        out = subprocess.run([sys.executable, "train.py", "--sweep", str(write(tmp_path / "c.yaml", one)),
+                              "--run-dir", str(tmp_path / "o"), "--address", f"127.0.0.1:{port}", "--no-progress"],
+                             cwd=ROOT, capture_output=True, text=True, timeout=300, env=env)
+        assert out.returncode == 0, out.stderr[-3000:]
+        assert "Connected to Ray cluster" in out.stderr  # joined the head rather than starting a local Ray
+        results = json.loads((tmp_path / "o" / "sweep_results.json").read_text())
+        assert results["done"] == 1
+        assert (tmp_path / "o" / "trials" / "ppo-AmphibianHuntEasy-v0-s3" / "model.zip").is_file()
+    finally:
+        head.terminate()
+        head.wait(timeout=60)
