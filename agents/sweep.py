@@ -160,11 +160,20 @@ def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpu
         started_here = not ray.is_initialized()
         if started_here:
             try:
-                ray.init(address=address, num_cpus=num_cpus if address is None else None,
+                # "local": a new local instance even when a `ray start` cluster runs on this machine (plain
+                # ray.init() would join the latest one); a given address joins that cluster
+                ray.init(address=address or "local", num_cpus=num_cpus if address is None else None,
                          include_dashboard=False, log_to_driver=verbose > 0)
+            except ray.exceptions.AuthenticationError as exc:
+                raise ConfigError(f"Ray at --address {address!r} wants its auth token: set RAY_AUTH_MODE=token "
+                                  "and the cluster's token (~/.ray/auth_token or RAY_AUTH_TOKEN)") from exc
             except (ConnectionError, ValueError, RuntimeError) as exc:
-                raise ConfigError(f"cannot reach Ray at --address {address!r}: {exc}") from exc
+                raise ConfigError(f"cannot reach Ray at --address {address!r}: {str(exc).splitlines()[0]}") from exc
         try:
+            have = ray.cluster_resources().get("CPU", 0.0)
+            if address is None and sweep.cpus_per_trial > have:  # (a cluster may autoscale; a local Ray cannot)
+                raise ConfigError(f"resources.cpus_per_trial = {sweep.cpus_per_trial:g} but the local Ray has "
+                                  f"{have:g} CPUs; lower it or raise --num-cpus")
             # the grid searches trial names (Tune's table shows them); the cells travel once, by object store
             cells = {t.name: {"run_dir": str(sweep.trial_dir(sweep_dir, t)), "cfg": t.cfg,
                               "cpus": sweep.cpus_per_trial} for t in todo}

@@ -29,7 +29,7 @@ def test_rllib_ppo_trains_a_few_iterations_on_a_local_ray():
     import torch
     from ray.rllib.algorithms.ppo import PPOConfig
 
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)  # never a running cluster
     try:
         # the "module:id" form makes RLlib's remote env runner import envs (which registers the ids) itself
         config = (PPOConfig().environment("envs:AmphibianHuntEasy-v0")

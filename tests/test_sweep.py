@@ -278,3 +278,12 @@ def test_a_sweep_runs_on_an_existing_ray_cluster_given_its_address(tmp_path):
     finally:
         head.terminate()
         head.wait(timeout=60)
+
+
+def test_a_trial_bigger_than_the_local_ray_is_refused_up_front(tmp_path):
+    big = {**TINY, "name": "big", "seeds": [0], "resources": {"cpus_per_trial": 3}}
+    out = cli("train.py", "--sweep", str(write(tmp_path / "big.yaml", big)), "--run-dir", str(tmp_path / "o"),
+              "--num-cpus", "2", "--no-progress")
+    assert out.returncode == 2, out.stderr[-2000:]
+    assert out.stderr.strip().splitlines()[-1] == ("train.py: error: resources.cpus_per_trial = 3 but the local "
+                                                   "Ray has 2 CPUs; lower it or raise --num-cpus")
