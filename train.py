@@ -75,7 +75,7 @@ def run_sweep_cli(args: argparse.Namespace) -> int:
                         verbose=0 if args.no_progress else 1)
     retried = [r for r in summary["trials"] if r["retries"]]
     print(f"sweep {sweep.name}: {summary['done']}/{len(summary['trials'])} trials done, "
-          f"{len(retried)} retried; {sweep_dir / RESULTS}")
+          f"{len(retried)} retried; {sweep_dir / RESULTS}; curves: tensorboard --logdir {sweep_dir / 'trials'}")
     for row in summary["trials"]:
         if row["status"] != "done":
             err = row.get("final_error") or (row["attempts"][-1]["error"] if row["attempts"] else "never started")
