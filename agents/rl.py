@@ -29,14 +29,19 @@ class ConfigError(ValueError):
     """A bad hyperparameter file or override (the CLIs turn it into exit code 2)."""
 
 
-def load_hyperparams(path: str | Path, env_id: str) -> dict[str, Any]:
+def read_yaml(path: str | Path, what: str = "config file") -> Any:
+    """A YAML file's content; ConfigError (naming ``what`` and the path) when missing or malformed."""
     path = Path(path)
     if not path.is_file():
-        raise ConfigError(f"config file not found: {path}")
+        raise ConfigError(f"{what} not found: {path}")
     try:
-        data = yaml.safe_load(path.read_text())
+        return yaml.safe_load(path.read_text())
     except yaml.YAMLError as exc:
-        raise ConfigError(f"malformed config {path}: {str(exc).splitlines()[0]}") from exc
+        raise ConfigError(f"malformed {what} {path}: {str(exc).splitlines()[0]}") from exc
+
+
+def load_hyperparams(path: str | Path, env_id: str) -> dict[str, Any]:
+    data = read_yaml(path)
     if not isinstance(data, dict) or env_id not in data or not isinstance(data[env_id], dict):
         raise ConfigError(f"config {path} has no mapping for env id {env_id!r}")
     return dict(data[env_id])

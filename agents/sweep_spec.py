@@ -24,9 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from .rl import ALGOS, TIER_OF, ConfigError
+from .rl import ALGOS, TIER_OF, ConfigError, read_yaml
 from .training import DEFAULT_CONFIG, run_config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -91,13 +89,7 @@ def _config_path(value: Any, algo: str, where: Path) -> str:
 def load_sweep(path: str | Path) -> Sweep:
     """Read and check a sweep file; ConfigError names the bad key (before any trial starts)."""
     path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"sweep file not found: {path}")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"malformed sweep file {path}: {str(exc).splitlines()[0]}") from exc
-    data = _mapping(data, "sweep", TOP_KEYS)
+    data = _mapping(read_yaml(path, "sweep file"), "sweep", TOP_KEYS)
     name = str(data.get("name") or path.stem)
     if not name.replace("-", "").replace("_", "").isalnum():
         raise ConfigError(f"name must be letters, digits, '-' or '_', got {name!r}")

@@ -19,6 +19,7 @@ from envs.creature import _generated as gen
 from envs.creature import kernels as CK
 from envs.world.insects import capture_one, move_one
 from envs.world.measure import measure_one
+from envs.world.optics import stereo_point
 
 from .config import HuntConfig
 
@@ -118,7 +119,7 @@ def _observe(q, qd, pos, vel, alive, uv, vis, flow, dist, t, strike, strike_caug
     Record fields come in as arrays: numba rebuilds a nested array's view on every record access.
     """
     K = alive.shape[0]
-    uv_old, vis_old, front, key, order = buf
+    uv_old, vis_old, front, key, order, point = buf
     uv_old[:] = uv
     vis_old[:] = vis
     measure_one(eyes, pos, alive, noise, P[P_QUANT] > 0.5, P[P_NW], P[P_REFRACT] > 0.5, P[P_F], P[P_C],
@@ -138,16 +139,9 @@ def _observe(q, qd, pos, vel, alive, uv, vis, flow, dist, t, strike, strike_caug
             if alive[k]:
                 key[k] = math.sqrt((pos[k, 0] - eyes[0, 0]) ** 2 + (pos[k, 1] - eyes[0, 1]) ** 2
                                    + (pos[k, 2] - eyes[0, 2]) ** 2)
-        else:
-            disp = uv[k, 0] - uv[k, 2]
-            if vis[k] and disp > 1e-9:
-                Z = f * base / disp
-                x = -(0.5 * (uv[k, 1] + uv[k, 3]) - c) * Z / f
-                y = (uv[k, 0] - c) * Z / f
-                z = eyes[0, 2] + Z
-                if z > 0.0:
-                    z /= nw
-                key[k] = math.sqrt(x * x + y * y + (z - eyes[0, 2]) ** 2)
+        elif vis[k] and stereo_point(uv[k], eyes[0], f, c, base, nw, True, point):
+            key[k] = math.sqrt((point[0] - eyes[0, 0]) ** 2 + (point[1] - eyes[0, 1]) ** 2
+                               + (point[2] - eyes[0, 2]) ** 2)
     for i in range(1, K):  # insertion sort, K <= 8 or so
         j = i
         while j > 0 and key[order[j]] < key[order[j - 1]]:
@@ -194,7 +188,7 @@ def _observe(q, qd, pos, vel, alive, uv, vis, flow, dist, t, strike, strike_caug
 @numba.njit(cache=True)
 def _obs_buffers(K):
     return (np.empty((K, 4)), np.empty(K, dtype=np.uint8), np.empty(K, dtype=np.bool_), np.empty(K),
-            np.empty(K, dtype=np.int64))
+            np.empty(K, dtype=np.int64), np.empty(3))
 
 
 @numba.njit(cache=True)

@@ -210,14 +210,38 @@ def triangulate(uv: np.ndarray, eyes: np.ndarray, eye: EyeParams, correction: st
     if correction == "exact":
         pts, ok = _triangulate_refracted(uv, eyes, eye, n_water)
         valid &= ok
-    else:
-        Z = np.where(valid, f * eye.baseline / np.where(valid, disparity, 1.0), 0.0)
-        Xc = (uv[..., 0] - c) * Z / f
-        Yc = (0.5 * (uv[..., 1] + uv[..., 3]) - c) * Z / f
-        pts = eyes[:, None, 0, :] + np.stack([-Yc, Xc, Z], axis=-1)
-        if correction == "constant":
-            pts[..., 2] = np.where(pts[..., 2] > 0, pts[..., 2] / n_water, pts[..., 2])
-    return np.where(valid[..., None], pts, 0.0), valid
+        return np.where(valid[..., None], pts, 0.0), valid
+    pts = np.zeros(uv.shape[:-1] + (3,))
+    valid = np.zeros(uv.shape[:-1], dtype=bool)
+    _triangulate_straight(uv, eyes, f, c, eye.baseline, n_water, correction == "constant", pts, valid)
+    return pts, valid
+
+
+@numba.njit(cache=True)
+def stereo_point(uv, left_eye, f, c, baseline, n_water, constant, out):
+    """One stereo measurement (uL, vL, uR, vR) -> world point ``out`` (3,); False where disparity <= 0.
+
+    Straight rays from the left eye (rectified disparity, depth Z = f b / (uL - uR)); ``constant`` divides
+    a height above the surface by n (assumption 7). The fused env step and `triangulate` both use it.
+    """
+    disparity = uv[0] - uv[2]
+    if not disparity > 1e-9:
+        out[0] = out[1] = out[2] = 0.0
+        return False
+    Z = f * baseline / disparity
+    out[0] = left_eye[0] - (0.5 * (uv[1] + uv[3]) - c) * Z / f
+    out[1] = left_eye[1] + (uv[0] - c) * Z / f
+    out[2] = left_eye[2] + Z
+    if constant and out[2] > 0.0:
+        out[2] /= n_water
+    return True
+
+
+@numba.njit(cache=True)
+def _triangulate_straight(uv, eyes, f, c, baseline, n_water, constant, pts, valid):
+    for b in range(uv.shape[0]):
+        for k in range(uv.shape[1]):
+            valid[b, k] = stereo_point(uv[b, k], eyes[b, 0], f, c, baseline, n_water, constant, pts[b, k])
 
 
 def _triangulate_refracted(uv: np.ndarray, eyes: np.ndarray, eye: EyeParams, n: float
