@@ -12,74 +12,55 @@ from __future__ import annotations
 
 import json
 import os
-import socket
-import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from .rl import ConfigError
 from .sweep_spec import Sweep
-from .training import latest_checkpoint
+from .training import latest_checkpoint, read_events
 
-ATTEMPTS = "attempts.jsonl"
 RESULTS = "sweep_results.json"
 
 
-def log_event(run_dir: Path, event: str, **fields: Any) -> None:
-    """Append one line to the trial's attempt log (appends survive a killed process)."""
-    run_dir.mkdir(parents=True, exist_ok=True)
-    with open(run_dir / ATTEMPTS, "a") as f:
-        f.write(json.dumps({"event": event, "time": round(time.time(), 3), **fields}) + "\n")
-
-
-def read_events(run_dir: Path) -> list[dict[str, Any]]:
-    path = Path(run_dir) / ATTEMPTS
-    if not path.is_file():
-        return []
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+LOST = "worker died (no exit recorded)"
 
 
 def trial_status(run_dir: Path) -> dict[str, Any]:
-    """Status from the attempt log: attempts, which of them were lost (no exit recorded) and their errors."""
-    events = read_events(run_dir)
-    starts = [e for e in events if e["event"] == "start"]
-    attempts = []
-    for i, start in enumerate(starts):
-        later = events[events.index(start) + 1:]
-        nxt = next((e for e in later if e["event"] == "start"), None)
-        ends = [e for e in later[: later.index(nxt) if nxt else len(later)] if e["event"] in ("done", "error")]
-        end = ends[0] if ends else None
-        attempts.append({
-            "attempt": i + 1, "pid": start["pid"], "host": start["host"], "resumed_from": start["resumed_from"],
-            "outcome": end["event"] if end else "lost",
-            "error": (end or {}).get("error") or (None if end else "worker died (no exit recorded)"),
-            "timesteps": (end or {}).get("timesteps"),
-        })
+    """Status from the attempt log: each attempt's outcome (done / interrupted / error / lost) and error."""
+    attempts: list[dict[str, Any]] = []
+    for e in read_events(run_dir):
+        if e["event"] == "start":
+            attempts.append({"attempt": len(attempts) + 1, "pid": e["pid"], "host": e["host"],
+                             "resumed_from": e["resumed_from"], "outcome": "lost", "error": LOST,
+                             "timesteps": None})
+        elif attempts and attempts[-1]["outcome"] == "lost":  # the attempt's end line
+            error = e.get("error") or ("interrupted; a checkpoint was saved" if e["event"] == "interrupted" else None)
+            attempts[-1].update(outcome=e["event"], error=error, timesteps=e.get("timesteps"))
     done = bool(attempts) and attempts[-1]["outcome"] == "done" and (Path(run_dir) / "model.zip").is_file()
     return {"status": "done" if done else ("failed" if attempts else "pending"), "attempts": attempts}
 
 
-class _TuneReport:
-    """SB3 callback that reports progress to Tune every ``every`` env steps (Tune's status table)."""
+def _tune_report(every: int):
+    """SB3 callback reporting progress to Tune every ``every`` env steps: steps and the recent capture rate."""
+    from ray import tune
+    from stable_baselines3.common.callbacks import BaseCallback
 
-    def __new__(cls, every: int):
-        from ray import tune
-        from stable_baselines3.common.callbacks import BaseCallback
+    class TuneReport(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.last = self.num_timesteps
 
-        class TuneReport(BaseCallback):
-            def __init__(self) -> None:
-                super().__init__()
-                self.last = 0
+        def _on_step(self) -> bool:
+            if self.num_timesteps - self.last >= every:
+                self.last = self.num_timesteps
+                eps = list(self.model.ep_info_buffer or [])  # VecMonitor's last 100 episodes
+                rate = float(np.mean([e["captures"] / max(e["insects_spawned"], 1) for e in eps])) if eps else 0.0
+                tune.report({"timesteps": self.num_timesteps, "capture_rate": rate, "finished": 0})
+            return True
 
-            def _on_step(self) -> bool:
-                if self.num_timesteps - self.last >= every:
-                    self.last = self.num_timesteps
-                    tune.report({"timesteps": self.num_timesteps, "finished": 0})
-                return True
-
-        return TuneReport()
+    return TuneReport()
 
 
 def run_trial(config: dict[str, Any], cells: dict[str, dict[str, Any]]) -> None:
@@ -94,21 +75,10 @@ def run_trial(config: dict[str, Any], cells: dict[str, dict[str, Any]]) -> None:
     cfg = config["cfg"]
     torch.set_num_threads(max(1, int(config["cpus"])))
     ckpt = latest_checkpoint(run_dir, cfg)
-    log_event(run_dir, "start", pid=os.getpid(), host=socket.gethostname(),
-              resumed_from=str(ckpt) if ckpt is not None else None)
-    try:
-        status = train(cfg, run_dir, ckpt, progress=False, extra_callbacks=[_TuneReport(cfg["checkpoint_every"])])
-    except Exception as exc:
-        log_event(run_dir, "error", error=f"{type(exc).__name__}: {exc}")
-        raise
+    status = train(cfg, run_dir, ckpt, progress=False, extra_callbacks=[_tune_report(cfg["checkpoint_every"])])
     if status != 0:
-        log_event(run_dir, "error", error=f"training stopped with status {status}")
         raise RuntimeError(f"trial {run_dir.name} stopped with status {status}")
-    from stable_baselines3.common.save_util import load_from_zip_file
-
-    data, _, _ = load_from_zip_file(run_dir / "model.zip", load_data=True, device="cpu")
-    log_event(run_dir, "done", timesteps=int(data["num_timesteps"]))
-    tune.report({"timesteps": int(data["num_timesteps"]), "finished": 1})
+    tune.report({"timesteps": read_events(run_dir)[-1]["timesteps"], "finished": 1})
 
 
 def _check_sweep_dir(sweep: Sweep, sweep_dir: Path) -> None:
@@ -155,6 +125,7 @@ def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpu
     _check_sweep_dir(sweep, sweep_dir)
     todo = [t for t in sweep.trials if trial_status(sweep.trial_dir(sweep_dir, t))["status"] != "done"]
     tune_errors: dict[str, str] = {}
+    write_results(sweep, sweep_dir, tune_errors)  # the trial list exists from the start, even if the driver dies
     if todo:
         os.environ.setdefault("RAY_CHDIR_TO_TRIAL_DIR", "0")  # trials use absolute paths; keep the cwd
         started_here = not ray.is_initialized()

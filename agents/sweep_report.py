@@ -18,7 +18,7 @@ import numpy as np
 from .evaluation import AgentSpec, evaluate_agent
 from .rl import ConfigError
 from .stats import aggregate
-from .sweep import RESULTS
+from .sweep import RESULTS, trial_status
 
 METRIC_NAMES = ("iqm", "mean", "median", "optimality_gap")
 
@@ -38,6 +38,9 @@ def evaluate_sweep(sweep_dir: Path, episodes: int | None = None, seed: int | Non
     episodes = episodes or summary["evaluation"]["episodes"]
     seed = summary["evaluation"]["seed"] if seed is None else seed
     trials = [t for t in summary["trials"] if env_ids is None or t["env"] in env_ids]
+    for t in trials:  # the run dirs are the truth: a trial finished since (resumed by hand, say) counts
+        if t["status"] != "done" and trial_status(sweep_dir / t["run_dir"])["status"] == "done":
+            t.update(trial_status(sweep_dir / t["run_dir"]), retries=max(len(t["attempts"]) - 1, 0))
     if not trials:
         raise ConfigError(f"the sweep in {sweep_dir} has no trials on {env_ids}")
     runs = []

@@ -3,22 +3,28 @@
 A run directory holds: ``config.yaml`` (the resolved configuration, which `evaluate.py` reads back),
 ``model.zip`` + ``vecnormalize.pkl`` (final), ``best/best_model.zip`` (evaluation callback on held-out
 seeds), ``checkpoints/`` (model, VecNormalize statistics and, for SAC, the replay buffer), and ``tb/``
-(TensorBoard). Ctrl-C or SIGTERM saves a checkpoint first; resuming continues the same run.
+(TensorBoard), ``attempts.jsonl`` (every start, resume and end of training). Ctrl-C or SIGTERM saves a
+checkpoint first; resuming continues the same run.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import re
 import signal
+import socket
 import sys
 import threading
+import time
 import zipfile
 from pathlib import Path
 from typing import Any
 
 # relative to the project root, where the CLIs run; a sweep passes absolute paths to its workers
 DEFAULT_CONFIG = {"ppo": "configs/ppo.yaml", "sac": "configs/sac.yaml"}
+ATTEMPTS = "attempts.jsonl"  # one line per attempt start and end, in every run dir
 
 
 def latest_checkpoint(run_dir: Path, cfg: dict[str, Any] | None = None) -> Path | None:
@@ -97,9 +103,41 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
             "eval_episodes": eval_episodes}
 
 
+def log_event(run_dir: Path, event: str, **fields: Any) -> None:
+    """Append one line to the run's attempt log (appends survive a killed process)."""
+    Path(run_dir).mkdir(parents=True, exist_ok=True)
+    with open(Path(run_dir) / ATTEMPTS, "a") as f:
+        f.write(json.dumps({"event": event, "time": round(time.time(), 3), **fields}) + "\n")
+
+
+def read_events(run_dir: Path) -> list[dict[str, Any]]:
+    path = Path(run_dir) / ATTEMPTS
+    if not path.is_file():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
 def train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progress: bool,
           extra_callbacks: list | None = None) -> int:
-    """Train (or resume) one run; 0 when finished, 130 when interrupted (a checkpoint is saved first)."""
+    """Train (or resume) one run; 0 when finished, 130 when interrupted (a checkpoint is saved first).
+
+    Every call is one attempt in the run's ``attempts.jsonl``: a ``start`` line (pid, host, resumed_from)
+    and, unless the process dies, a ``done`` / ``interrupted`` / ``error`` line.
+    """
+    run_dir = Path(run_dir)
+    log_event(run_dir, "start", pid=os.getpid(), host=socket.gethostname(),
+              resumed_from=str(resume) if resume is not None else None)
+    try:
+        status, steps = _train(cfg, run_dir, resume, progress, extra_callbacks)
+    except Exception as exc:
+        log_event(run_dir, "error", error=f"{type(exc).__name__}: {exc}")
+        raise
+    log_event(run_dir, "done" if status == 0 else "interrupted", timesteps=steps)
+    return status
+
+
+def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progress: bool,
+           extra_callbacks: list | None) -> tuple[int, int]:
     import yaml
     from stable_baselines3.common.callbacks import CallbackList, EvalCallback
 
@@ -160,4 +198,4 @@ def train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progres
         print(f"trained {cfg['algo']} on {cfg['env']} for {model.num_timesteps} steps: {run_dir / 'model.zip'}")
     venv.close()
     eval_env.close()
-    return status
+    return status, int(model.num_timesteps)

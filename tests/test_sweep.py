@@ -287,3 +287,27 @@ def test_a_trial_bigger_than_the_local_ray_is_refused_up_front(tmp_path):
     assert out.returncode == 2, out.stderr[-2000:]
     assert out.stderr.strip().splitlines()[-1] == ("train.py: error: resources.cpus_per_trial = 3 but the local "
                                                    "Ray has 2 CPUs; lower it or raise --num-cpus")
+
+
+def test_trial_status_reads_each_attempts_outcome_from_the_log(tmp_path):
+    from agents.sweep import LOST, trial_status
+    from agents.training import log_event
+
+    assert trial_status(tmp_path) == {"status": "pending", "attempts": []}
+    log_event(tmp_path, "start", pid=1, host="h", resumed_from=None)
+    log_event(tmp_path, "start", pid=2, host="h", resumed_from="c/rl_model_512_steps.zip")  # 1 died silently
+    log_event(tmp_path, "error", error="ValueError: boom")
+    log_event(tmp_path, "start", pid=3, host="h", resumed_from="c/rl_model_512_steps.zip")
+    log_event(tmp_path, "interrupted", timesteps=900)
+    st = trial_status(tmp_path)
+    assert st["status"] == "failed"
+    assert [(a["outcome"], a["error"]) for a in st["attempts"]] == [
+        ("lost", LOST), ("error", "ValueError: boom"), ("interrupted", "interrupted; a checkpoint was saved")]
+    log_event(tmp_path, "start", pid=4, host="h", resumed_from="c/rl_model_900_steps.zip")
+    log_event(tmp_path, "done", timesteps=2048)
+    assert trial_status(tmp_path)["status"] == "failed"  # done, but no model.zip: not finished
+    (tmp_path / "model.zip").write_bytes(b"")
+    st = trial_status(tmp_path)
+    assert st["status"] == "done" and st["attempts"][-1] == {"attempt": 4, "pid": 4, "host": "h", "resumed_from":
+                                                             "c/rl_model_900_steps.zip", "outcome": "done",
+                                                             "error": None, "timesteps": 2048}

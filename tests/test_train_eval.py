@@ -95,6 +95,13 @@ def test_an_interrupted_run_saves_a_checkpoint_and_resumes(tmp_path):
     from stable_baselines3 import PPO
 
     assert PPO.load(run / "model.zip").num_timesteps == steps + 256
+    # the run's attempt log holds both attempts: the interrupted one and the resume that finished it
+    from agents.sweep import trial_status
+
+    st = trial_status(run)
+    assert st["status"] == "done" and [a["outcome"] for a in st["attempts"]] == ["interrupted", "done"]
+    assert st["attempts"][0]["pid"] == proc.pid and st["attempts"][1]["resumed_from"] == str(ckpt)
+    assert st["attempts"][0]["timesteps"] == steps and st["attempts"][1]["timesteps"] == steps + 256
 
 
 def test_evaluate_writes_the_report_and_is_deterministic(ppo_run, tmp_path):
