@@ -13,7 +13,8 @@ same run, step counter and TensorBoard curves included. Bad input: one line on s
 
 ``--sweep`` runs a grid of configurations x env ids x seeds on Ray Tune (agents/sweep.py): every trial is
 such a run dir under ``<sweep dir>/trials/``; failed trials are retried from their last checkpoint and
-reported in ``sweep_results.json``. Exit code 1 when a trial still failed after its retries.
+reported in ``sweep_results.json``. Exit code 1 when a trial still failed after its retries, 130 after Ctrl-C
+(the same command resumes the unfinished trials).
 """
 
 from __future__ import annotations
@@ -60,7 +61,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 
 def run_sweep_cli(args: argparse.Namespace) -> int:
-    """``--sweep``: 0 when every trial finished, 1 when some failed after their retries (listed on stderr)."""
+    """``--sweep``: 0 when every trial finished, 1 when some failed after their retries (listed on stderr),
+    130 when interrupted (Ctrl-C: running it again resumes the unfinished trials)."""
     from agents.rl import ConfigError
     from agents.sweep import RESULTS, run_sweep
     from agents.sweep_spec import load_sweep
@@ -76,6 +78,10 @@ def run_sweep_cli(args: argparse.Namespace) -> int:
     retried = [r for r in summary["trials"] if r["retries"]]
     print(f"sweep {sweep.name}: {summary['done']}/{len(summary['trials'])} trials done, "
           f"{len(retried)} retried; {sweep_dir / RESULTS}; curves: tensorboard --logdir {sweep_dir / 'trials'}")
+    if summary["interrupted"]:
+        print(f"train.py: sweep interrupted with {len(summary['interrupted'])} trials unfinished; the same command "
+              "resumes them from their checkpoints", file=sys.stderr)
+        return 130
     for row in summary["trials"]:
         if row["status"] != "done":
             err = row.get("final_error") or (row["attempts"][-1]["error"] if row["attempts"] else "never started")

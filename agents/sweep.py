@@ -20,7 +20,7 @@ import yaml
 
 from .rl import ConfigError
 from .sweep_spec import Sweep
-from .training import latest_checkpoint, read_events
+from .training import latest_checkpoint, log_event, read_events
 
 RESULTS = "sweep_results.json"
 
@@ -93,7 +93,8 @@ def _check_sweep_dir(sweep: Sweep, sweep_dir: Path) -> None:
     saved.write_text(yaml.safe_dump(sweep.source, sort_keys=False))
 
 
-def write_results(sweep: Sweep, sweep_dir: Path, tune_errors: dict[str, str]) -> dict[str, Any]:
+def write_results(sweep: Sweep, sweep_dir: Path, tune_errors: dict[str, str],
+                  interrupted: list[str] | None = None) -> dict[str, Any]:
     rows = []
     for trial in sweep.trials:
         run_dir = sweep.trial_dir(sweep_dir, trial)
@@ -107,7 +108,8 @@ def write_results(sweep: Sweep, sweep_dir: Path, tune_errors: dict[str, str]) ->
                      "retries": max(len(st["attempts"]) - 1, 0)})
     summary = {"sweep": sweep.name, "trials": rows, "evaluation": sweep.evaluation,
                "done": sum(r["status"] == "done" for r in rows),
-               "failed": [r["trial"] for r in rows if r["status"] != "done"]}
+               "failed": [r["trial"] for r in rows if r["status"] != "done" and r["trial"] not in (interrupted or [])],
+               "interrupted": list(interrupted or [])}
     (sweep_dir / RESULTS).write_text(json.dumps(summary, indent=2))
     return summary
 
@@ -157,7 +159,7 @@ def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpu
                 run_config=tune.RunConfig(name=sweep.name, storage_path=str(sweep_dir / "tune"), verbose=verbose,
                                           failure_config=tune.FailureConfig(max_failures=sweep.max_failures)),
             )
-            results = tuner.fit()
+            results = tuner.fit()  # Ctrl-C: Tune stops the trials and returns
             for result in results:
                 if result.error is not None:
                     tune_errors[result.config["trial"]] = f"{type(result.error).__name__}: " + \
@@ -165,4 +167,13 @@ def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpu
         finally:
             if started_here:
                 ray.shutdown()
-    return write_results(sweep, sweep_dir, tune_errors)
+    # unfinished without an error: the sweep was stopped (Ctrl-C); say so in the trial's own log
+    interrupted = []
+    for t in todo:
+        run_dir = sweep.trial_dir(sweep_dir, t)
+        st = trial_status(run_dir)
+        if t.name not in tune_errors and st["status"] != "done":
+            interrupted.append(t.name)
+            if st["attempts"] and st["attempts"][-1]["outcome"] == "lost":
+                log_event(run_dir, "interrupted", error="the sweep was stopped before this trial finished")
+    return write_results(sweep, sweep_dir, tune_errors, interrupted)

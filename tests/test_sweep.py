@@ -311,3 +311,28 @@ def test_trial_status_reads_each_attempts_outcome_from_the_log(tmp_path):
     assert st["status"] == "done" and st["attempts"][-1] == {"attempt": 4, "pid": 4, "host": "h", "resumed_from":
                                                              "c/rl_model_900_steps.zip", "outcome": "done",
                                                              "error": None, "timesteps": 2048}
+
+
+def test_ctrl_c_stops_the_sweep_and_the_same_command_resumes_it(tmp_path):
+    one = {**TINY, "name": "intr", "seeds": [0],
+           "configurations": {"ppo": {**TINY["configurations"]["ppo"], "timesteps": 16000}}}
+    args = [sys.executable, "train.py", "--sweep", str(write(tmp_path / "i.yaml", one)), "--run-dir",
+            str(tmp_path / "o"), "--no-progress"]
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    trial = tmp_path / "o" / "trials" / KILLED
+    deadline = time.time() + 240
+    while time.time() < deadline and not list((trial / "checkpoints").glob("rl_model_*_steps.zip")):
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 130, err[-2000:]
+    assert "sweep interrupted with 1 trials unfinished; the same command resumes them" in err
+    results = json.loads((tmp_path / "o" / "sweep_results.json").read_text())
+    assert results["interrupted"] == [KILLED] and results["failed"] == []
+    assert results["trials"][0]["attempts"][0]["outcome"] == "interrupted"
+    again = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr[-2000:]
+    from agents.sweep import trial_status
+
+    st = trial_status(trial)
+    assert st["status"] == "done" and st["attempts"][1]["resumed_from"] is not None  # continued, not restarted
