@@ -130,15 +130,23 @@ def plot(report: dict[str, Any], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     groups = report["per_env"] + [{**g, "env": "all envs"} for g in report["overall"]]
-    fig, ax = plt.subplots(figsize=(7, 0.4 * len(groups) + 1.2))
+    fig, ax = plt.subplots(figsize=(7.5, 0.45 * len(groups) + 1.4))
+    labelled = set()
     for i, g in enumerate(groups):
         est, lo, hi = g["iqm"]
-        ax.plot([lo, hi], [i, i], lw=6, alpha=0.5, solid_capstyle="butt")
-        ax.plot([est], [i], "k|", ms=14)
+        ax.plot([lo, hi], [i, i], lw=7, alpha=0.5, solid_capstyle="butt", color=f"C{i % 10}")
+        ax.plot([est], [i], "k|", ms=16)
+        for j, r in enumerate(x for x in report["references"] if x["env"] == g["env"]):
+            mark = "xD+s"[j % 4]
+            ax.plot([r["capture_rate"]], [i], mark, color="crimson", ms=7, mfc="none",
+                    label=r["agent"] if r["agent"] not in labelled else None)
+            labelled.add(r["agent"])
     ax.set_yticks(range(len(groups)), [f"{g['configuration']} / {g['env']}" for g in groups])
-    ax.set_xlabel("capture rate IQM (95% stratified bootstrap CI)")
+    ax.set_xlabel("capture rate: IQM over runs (bar: 95% stratified bootstrap CI)")
     ax.set_xlim(-0.02, 1.02)
     ax.invert_yaxis()
+    if labelled:
+        ax.legend(loc="lower left", fontsize=8, title="same episodes", title_fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -1,4 +1,4 @@
-# A sweep that fits a 2-core machine in about 20 minutes: PPO on the easy and standard tiers, 5 seeds,
+# A sweep that fits a 2-core machine in about 17 minutes: PPO on the easy and standard tiers, 5 seeds,
 # 1M steps each (where PPO first matched the servo on standard, docs/benchmark.md). Results: docs/benchmark.md.
 #   python train.py --sweep configs/sweeps/ppo-quick.yaml && python evaluate.py --sweep runs/sweeps/ppo-quick
 name: ppo-quick
