@@ -14,7 +14,7 @@ empty :=
 space := $(empty) $(empty)
 REF_AGENTS := $(subst $(space),,$(foreach m,$(REFS),,$(firstword $(subst -, ,$(notdir $(m))))=$(m)))
 
-.PHONY: run test lint bench regen clean demo
+.PHONY: run test lint bench regen clean demo sweep
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -28,6 +28,12 @@ run: $(STAMP)
 	$(PY) train.py --algo ppo --env AmphibianHunt-v0 --timesteps $(TIMESTEPS) --run-dir $(RUN_DIR)
 	$(PY) evaluate.py --agents servo,random,ppo=$(RUN_DIR)/model.zip$(REF_AGENTS) --env AmphibianHunt-v0 \
 		--episodes $(EPISODES) --seed 10000 --out reports/make-run
+
+# `make sweep SWEEP=ppo-quick`: a grid of configs/sweeps/$(SWEEP).yaml on Ray Tune, then its report across seeds
+SWEEP ?= ppo-quick
+sweep: $(STAMP)
+	$(PY) train.py --sweep configs/sweeps/$(SWEEP).yaml --run-dir runs/sweeps/$(SWEEP)
+	$(PY) evaluate.py --sweep runs/sweeps/$(SWEEP) --out reports/sweep-$(SWEEP)
 
 demo: $(STAMP)
 	$(PY) -m envs.creature.demo
