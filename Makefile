@@ -31,9 +31,11 @@ run: $(STAMP)
 
 # `make sweep SWEEP=ppo-quick`: a grid of configs/sweeps/$(SWEEP).yaml on Ray Tune, then its report across seeds
 SWEEP ?= ppo-quick
+# (a trial that failed after its retries, exit 1, still leaves the others' report; the exit status is kept)
 sweep: $(STAMP)
-	$(PY) train.py --sweep configs/sweeps/$(SWEEP).yaml --run-dir runs/sweeps/$(SWEEP)
-	$(PY) evaluate.py --sweep runs/sweeps/$(SWEEP) --out reports/sweep-$(SWEEP)
+	status=0; $(PY) train.py --sweep configs/sweeps/$(SWEEP).yaml --run-dir runs/sweeps/$(SWEEP) || status=$$?; \
+	if [ $$status -le 1 ]; then $(PY) evaluate.py --sweep runs/sweeps/$(SWEEP) --out reports/sweep-$(SWEEP); fi; \
+	exit $$status
 
 demo: $(STAMP)
 	$(PY) -m envs.creature.demo

@@ -55,6 +55,8 @@ def evaluate_sweep_cli(args: argparse.Namespace) -> int:
         print(f"{g['configuration']}: capture-rate IQM {est:.3f} [{lo:.3f}, {hi:.3f}] over {g['n_runs']} runs")
     for f in report["failed"]:
         print(f"evaluate.py: trial {f['trial']} failed and is left out: {f['error']}", file=sys.stderr)
+    for u in report["unfinished"]:
+        print(f"evaluate.py: trial {u['trial']} has not finished ({u['status']}) and is left out", file=sys.stderr)
     print(f"report: {out / 'sweep_report.md'}")
     return 0
 

@@ -35,19 +35,26 @@ def _fail(message: str) -> int:
     return 2
 
 
+# single-run flags and their defaults; None in the parser, so --sweep can tell which were given
+RUN_DEFAULTS = {"algo": "ppo", "env": "AmphibianHunt-v0", "seed": 0, "checkpoint_every": 50_000,
+                "eval_every": 50_000, "eval_episodes": 32}
+RUN_ONLY = ("algo", "env", "config", "timesteps", "seed", "n_envs", "resume", "checkpoint_every", "eval_every",
+            "eval_episodes")
+
+
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap = _Parser(prog="train.py", description=__doc__.splitlines()[0])
-    ap.add_argument("--algo", default="ppo", help="ppo or sac")
-    ap.add_argument("--env", default="AmphibianHunt-v0", help="registered env id")
+    ap.add_argument("--algo", default=None, help="ppo or sac (default ppo)")
+    ap.add_argument("--env", default=None, help="registered env id (default AmphibianHunt-v0)")
     ap.add_argument("--config", default=None, help="hyperparameter YAML keyed by env id")
     ap.add_argument("--timesteps", type=int, default=None, help="total env steps (default: the config's)")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=int, default=None, help="default 0")
     ap.add_argument("--n-envs", type=int, default=None)
     ap.add_argument("--run-dir", default=None, help="default: runs/<algo>-<env>-<seed>")
     ap.add_argument("--resume", default=None, help="a checkpoint zip of an interrupted run")
-    ap.add_argument("--checkpoint-every", type=int, default=50_000, help="env steps between checkpoints")
-    ap.add_argument("--eval-every", type=int, default=50_000, help="env steps between evaluations")
-    ap.add_argument("--eval-episodes", type=int, default=32)
+    ap.add_argument("--checkpoint-every", type=int, default=None, help="env steps between checkpoints (50000)")
+    ap.add_argument("--eval-every", type=int, default=None, help="env steps between evaluations (50000)")
+    ap.add_argument("--eval-episodes", type=int, default=None, help="default 32")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     ap.add_argument("--sweep", default=None, metavar="SWEEP_YAML",
                     help="run a sweep file's grid on Ray Tune (configs/sweeps/NAME.yaml); --run-dir is the sweep dir")
@@ -64,11 +71,15 @@ def run_sweep_cli(args: argparse.Namespace) -> int:
     """``--sweep``: 0 when every trial finished, 1 when some failed after their retries (listed on stderr),
     130 when interrupted (Ctrl-C: running it again resumes the unfinished trials)."""
     from agents.rl import ConfigError
-    from agents.sweep import RESULTS, run_sweep
+    from agents.sweep import RESULTS, run_sweep, trial_error
     from agents.sweep_spec import load_sweep
 
-    if args.resume is not None or args.param:
-        raise ConfigError("--sweep takes its settings from the sweep file; --resume and -p do not apply")
+    given = [f"--{k.replace('_', '-')}" for k in RUN_ONLY if getattr(args, k) is not None]
+    given += ["-p"] if args.param else []
+    if given:
+        raise ConfigError(f"{given[0]} does not apply with --sweep: the sweep file sets every trial's settings")
+    if args.num_cpus is not None and args.address is not None:
+        raise ConfigError("--num-cpus only applies to a local Ray; a cluster at --address has its own CPUs")
     if args.num_cpus is not None and args.num_cpus < 1:
         raise ConfigError(f"--num-cpus must be >= 1, got {args.num_cpus}")
     sweep = load_sweep(args.sweep)
@@ -83,9 +94,8 @@ def run_sweep_cli(args: argparse.Namespace) -> int:
               "resumes them from their checkpoints", file=sys.stderr)
         return 130
     for row in summary["trials"]:
-        if row["status"] != "done":
-            err = row.get("final_error") or (row["attempts"][-1]["error"] if row["attempts"] else "never started")
-            print(f"train.py: trial {row['trial']} failed after {len(row['attempts'])} attempts: {err}",
+        if row["status"] == "failed":
+            print(f"train.py: trial {row['trial']} failed after {len(row['attempts'])} attempts: {trial_error(row)}",
                   file=sys.stderr)
     return 0 if not summary["failed"] else 1
 
@@ -100,6 +110,9 @@ def main(argv: list[str] | None = None) -> int:
             return run_sweep_cli(args)
         if args.address is not None or args.num_cpus is not None:
             raise ConfigError("--address and --num-cpus only apply with --sweep")
+        for key, value in RUN_DEFAULTS.items():
+            if getattr(args, key) is None:
+                setattr(args, key, value)
         cfg, run_dir = resolve(args)
         return train(cfg, run_dir, args.resume, progress=not args.no_progress)
     except ConfigError as exc:

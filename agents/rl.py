@@ -6,6 +6,7 @@ env id (RL Zoo style), with plain values only; `activation_fn` is a name from `A
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +60,17 @@ def apply_overrides(hyper: dict[str, Any], pairs: list[str]) -> dict[str, Any]:
         except yaml.YAMLError as exc:
             raise ConfigError(f"-p {key}: cannot parse {value!r}") from exc
     return hyper
+
+
+def check_hyperparams(algo: str, hyper: dict[str, Any]) -> None:
+    """Every SB3 argument must be one the algorithm's constructor takes (caught before any training starts)."""
+    set_by_train = {"policy", "env", "device", "seed", "verbose", "tensorboard_log"}  # train.py passes these
+    accepted = {p for p in inspect.signature(ALGOS[algo]).parameters if not p.startswith("_")} - set_by_train
+    unknown = sorted(set(hyper) - set(RUN_KEYS) - accepted)
+    if unknown:
+        raise ConfigError(f"unknown hyperparameter {unknown[0]!r} for {algo}; {ALGOS[algo].__name__} takes "
+                          f"{', '.join(sorted(accepted))}")
+    sb3_kwargs(hyper)  # activation names
 
 
 def sb3_kwargs(hyper: dict[str, Any]) -> dict[str, Any]:

@@ -1,10 +1,17 @@
 """Aggregate metrics over runs with stratified bootstrap intervals, after rliable (Agarwal et al., 2021).
 
 Scores come as one array per task (env id): one score per run (seed), here the run's capture rate averaged
-over its evaluation episodes, already in [0, 1], so no normalization is needed. The interquartile mean (IQM)
-is the mean of the middle 50 % of all runs x tasks (``scipy.stats.trim_mean(x, 0.25)``: int(n/4) cut from
-each end). Intervals resample runs with replacement within each task (stratified) and take percentiles of
-the statistic; tasks may hold different numbers of runs (a failed trial leaves a hole).
+over its evaluation episodes, already in [0, 1], so no normalization is needed. The definitions are
+rliable's (`rliable.metrics`):
+
+- IQM: the mean of the middle 50 % of all runs x tasks pooled (``scipy.stats.trim_mean(x, 0.25)``: int(n/4)
+  cut from each end);
+- mean and median: of the per-task mean scores, across tasks (one task: its mean over runs);
+- optimality gap: ``target`` minus the pooled mean of min(score, target).
+
+Intervals resample runs with replacement within each task (stratified) and take percentiles of the
+statistic; tasks may hold different numbers of runs (a failed trial leaves a hole). A statistic takes a
+list of per-task arrays shaped (..., runs) and returns (...).
 """
 
 from __future__ import annotations
@@ -13,31 +20,35 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-Statistic = Callable[[np.ndarray], np.ndarray]  # (reps, n) -> (reps,)
+Statistic = Callable[[Sequence[np.ndarray]], np.ndarray]
 
 
-def _trimmed(x: np.ndarray, cut: float) -> np.ndarray:
-    n = x.shape[-1]
-    k = int(cut * n)
-    return np.sort(x, axis=-1)[..., k:n - k].mean(axis=-1)
+def _tasks(tasks: Sequence[np.ndarray]) -> list[np.ndarray]:
+    return [np.asarray(t, dtype=float) for t in tasks]
 
 
-def iqm(x: np.ndarray) -> np.ndarray:
-    """Interquartile mean along the last axis."""
-    return _trimmed(np.asarray(x, dtype=float), 0.25)
+def iqm(tasks: Sequence[np.ndarray]) -> np.ndarray:
+    pooled = np.sort(np.concatenate(_tasks(tasks), axis=-1), axis=-1)
+    n = pooled.shape[-1]
+    k = int(0.25 * n)
+    return pooled[..., k:n - k].mean(axis=-1)
 
 
-def mean(x: np.ndarray) -> np.ndarray:
-    return np.asarray(x, dtype=float).mean(axis=-1)
+def _task_means(tasks: Sequence[np.ndarray]) -> np.ndarray:
+    return np.stack([t.mean(axis=-1) for t in _tasks(tasks)], axis=-1)
 
 
-def median(x: np.ndarray) -> np.ndarray:
-    return np.median(np.asarray(x, dtype=float), axis=-1)
+def mean(tasks: Sequence[np.ndarray]) -> np.ndarray:
+    return _task_means(tasks).mean(axis=-1)
 
 
-def optimality_gap(x: np.ndarray, target: float = 1.0) -> np.ndarray:
-    """How far runs fall short of ``target`` on average (scores above it count as reaching it)."""
-    return np.maximum(target - np.asarray(x, dtype=float), 0.0).mean(axis=-1)
+def median(tasks: Sequence[np.ndarray]) -> np.ndarray:
+    return np.median(_task_means(tasks), axis=-1)
+
+
+def optimality_gap(tasks: Sequence[np.ndarray], target: float = 1.0) -> np.ndarray:
+    pooled = np.concatenate(_tasks(tasks), axis=-1)
+    return target - np.minimum(pooled, target).mean(axis=-1)
 
 
 METRICS: dict[str, Statistic] = {"iqm": iqm, "mean": mean, "median": median, "optimality_gap": optimality_gap}
@@ -45,7 +56,7 @@ METRICS: dict[str, Statistic] = {"iqm": iqm, "mean": mean, "median": median, "op
 
 def stratified_bootstrap_ci(scores_by_task: Sequence[np.ndarray], statistic: Statistic, reps: int = 5000,
                             seed: int = 0, confidence: float = 0.95) -> tuple[float, float, float]:
-    """(point estimate, low, high) of ``statistic`` over all runs of all tasks, percentile interval."""
+    """(point estimate, low, high) of ``statistic`` over the tasks' runs, percentile interval."""
     tasks = [np.asarray(s, dtype=float).ravel() for s in scores_by_task]
     if not tasks or any(t.size == 0 for t in tasks):
         raise ValueError("scores_by_task: every task needs at least one score")
@@ -54,9 +65,8 @@ def stratified_bootstrap_ci(scores_by_task: Sequence[np.ndarray], statistic: Sta
     if reps < 1:
         raise ValueError(f"reps must be >= 1, got {reps}")
     rng = np.random.default_rng(seed)
-    point = float(statistic(np.concatenate(tasks)[None, :])[0])
-    resampled = np.concatenate([t[rng.integers(0, t.size, (reps, t.size))] for t in tasks], axis=1)
-    values = statistic(resampled)
+    point = float(statistic(tasks))
+    values = statistic([t[rng.integers(0, t.size, (reps, t.size))] for t in tasks])
     alpha = (1 - confidence) / 2
     lo, hi = np.percentile(values, [100 * alpha, 100 * (1 - alpha)])
     return point, float(lo), float(hi)

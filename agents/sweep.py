@@ -26,27 +26,44 @@ RESULTS = "sweep_results.json"
 
 
 LOST = "worker died (no exit recorded)"
+FAILED_OUTCOMES = ("error", "lost")
 
 
 def trial_status(run_dir: Path) -> dict[str, Any]:
-    """Status from the attempt log: each attempt's outcome (done / interrupted / error / lost) and error."""
+    """From the run's attempt log: each attempt's outcome (done / interrupted / error / lost) and error, and
+    the status: done (finished, model.zip there), pending (never started) or unfinished (started, not done;
+    running now, stopped, or failed: only the sweep's driver knows which, see write_results)."""
     attempts: list[dict[str, Any]] = []
     for e in read_events(run_dir):
-        if e["event"] == "start":
-            attempts.append({"attempt": len(attempts) + 1, "pid": e["pid"], "host": e["host"],
-                             "resumed_from": e["resumed_from"], "outcome": "lost", "error": LOST,
+        if e.get("event") == "start":
+            attempts.append({"attempt": len(attempts) + 1, "pid": e.get("pid"), "host": e.get("host"),
+                             "resumed_from": e.get("resumed_from"), "outcome": "lost", "error": LOST,
                              "timesteps": None})
         elif attempts and attempts[-1]["outcome"] == "lost":  # the attempt's end line
             error = e.get("error") or ("interrupted; a checkpoint was saved" if e["event"] == "interrupted" else None)
             attempts[-1].update(outcome=e["event"], error=error, timesteps=e.get("timesteps"))
     done = bool(attempts) and attempts[-1]["outcome"] == "done" and (Path(run_dir) / "model.zip").is_file()
-    return {"status": "done" if done else ("failed" if attempts else "pending"), "attempts": attempts}
+    # retries: failed attempts that another attempt followed (a resume after Ctrl-C is not one)
+    retries = sum(a["outcome"] in FAILED_OUTCOMES for a in attempts[:-1])
+    return {"status": "done" if done else ("unfinished" if attempts else "pending"), "attempts": attempts,
+            "retries": retries}
+
+
+def trial_error(row: dict[str, Any]) -> str:
+    """The error that ended a trial row of sweep_results.json."""
+    if row.get("final_error"):
+        return row["final_error"]
+    if not row["attempts"]:
+        return "never started"
+    return row["attempts"][-1]["error"] or "no error recorded"
 
 
 def _tune_report(every: int):
     """SB3 callback reporting progress to Tune every ``every`` env steps: steps and the recent capture rate."""
     from ray import tune
     from stable_baselines3.common.callbacks import BaseCallback
+
+    from .train_callbacks import episode_capture_rate
 
     class TuneReport(BaseCallback):
         def _on_training_start(self) -> None:
@@ -56,7 +73,7 @@ def _tune_report(every: int):
             if self.num_timesteps - self.last >= every:
                 self.last = self.num_timesteps
                 eps = list(self.model.ep_info_buffer or [])  # VecMonitor's last 100 episodes
-                rate = float(np.mean([e["captures"] / max(e["insects_spawned"], 1) for e in eps])) if eps else 0.0
+                rate = float(np.mean([episode_capture_rate(e) for e in eps])) if eps else 0.0
                 tune.report({"timesteps": self.num_timesteps, "capture_rate": rate, "finished": 0})
             return True
 
@@ -74,6 +91,9 @@ def run_trial(config: dict[str, Any], cells: dict[str, dict[str, Any]]) -> None:
     run_dir = Path(config["run_dir"])
     cfg = config["cfg"]
     torch.set_num_threads(max(1, int(config["cpus"])))
+    if trial_status(run_dir)["status"] == "done":  # a retry after the worker died past its last line
+        tune.report({"timesteps": read_events(run_dir)[-1]["timesteps"], "finished": 1})
+        return
     ckpt = latest_checkpoint(run_dir, cfg)
     status = train(cfg, run_dir, ckpt, progress=False, extra_callbacks=[_tune_report(cfg["checkpoint_every"])])
     if status != 0:
@@ -82,19 +102,31 @@ def run_trial(config: dict[str, Any], cells: dict[str, dict[str, Any]]) -> None:
 
 
 def _check_sweep_dir(sweep: Sweep, sweep_dir: Path) -> None:
-    """A sweep dir belongs to one sweep: refuse to mix trials of a different grid into it."""
+    """A sweep dir holds one sweep, and a trial dir one run: refuse a different sweep (by name) and a trial
+    whose saved config.yaml differs from what the sweep file now gives it (an edited hyperparameter file,
+    say), which would resume old checkpoints under new settings. Retries, resources and evaluation may change."""
     saved = sweep_dir / "sweep.yaml"
     if saved.is_file():
         old = yaml.safe_load(saved.read_text())
-        if old != sweep.source:
-            raise ConfigError(f"{sweep_dir} holds a different sweep ({old.get('name', '?')!r}); "
-                              "use a new --run-dir or the same sweep file")
+        old_name = old.get("name") if isinstance(old, dict) else None
+        if old_name != sweep.name:
+            raise ConfigError(f"{sweep_dir} holds sweep {old_name!r}, not {sweep.name!r}; use a new --run-dir")
+    for trial in sweep.trials:
+        cfg_file = sweep.trial_dir(sweep_dir, trial) / "config.yaml"
+        if cfg_file.is_file():
+            old_cfg = yaml.safe_load(cfg_file.read_text()) or {}
+            changed = sorted(k for k in set(old_cfg) | set(trial.cfg) if old_cfg.get(k) != trial.cfg.get(k))
+            if changed:
+                raise ConfigError(f"trial {trial.name} already ran with a different {changed[0]} "
+                                  f"({old_cfg.get(changed[0])!r}, now {trial.cfg.get(changed[0])!r}); "
+                                  "use a new --run-dir, or restore the settings it ran with")
     sweep_dir.mkdir(parents=True, exist_ok=True)
-    saved.write_text(yaml.safe_dump(sweep.source, sort_keys=False))
+    saved.write_text(yaml.safe_dump({**sweep.source, "name": sweep.name}, sort_keys=False))
 
 
 def write_results(sweep: Sweep, sweep_dir: Path, tune_errors: dict[str, str],
                   interrupted: list[str] | None = None) -> dict[str, Any]:
+    """sweep_results.json: a trial is failed only when Tune gave up on it (errors after every retry)."""
     rows = []
     for trial in sweep.trials:
         run_dir = sweep.trial_dir(sweep_dir, trial)
@@ -104,13 +136,14 @@ def write_results(sweep: Sweep, sweep_dir: Path, tune_errors: dict[str, str],
             st["final_error"] = tune_errors[trial.name]
         rows.append({"trial": trial.name, "configuration": trial.configuration, "algo": trial.algo,
                      "env": trial.env, "seed": trial.seed, "run_dir": str(run_dir.relative_to(sweep_dir)),
-                     "timesteps": trial.cfg["timesteps"], **st,
-                     "retries": max(len(st["attempts"]) - 1, 0)})
+                     "timesteps": trial.cfg["timesteps"], **st})
     summary = {"sweep": sweep.name, "trials": rows, "evaluation": sweep.evaluation,
                "done": sum(r["status"] == "done" for r in rows),
-               "failed": [r["trial"] for r in rows if r["status"] != "done" and r["trial"] not in (interrupted or [])],
+               "failed": [r["trial"] for r in rows if r["status"] == "failed"],
                "interrupted": list(interrupted or [])}
-    (sweep_dir / RESULTS).write_text(json.dumps(summary, indent=2))
+    tmp = sweep_dir / f".{RESULTS}.tmp"  # a reader (evaluate.py) never sees half a file
+    tmp.write_text(json.dumps(summary, indent=2))
+    os.replace(tmp, sweep_dir / RESULTS)
     return summary
 
 
@@ -141,7 +174,9 @@ def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpu
                 raise ConfigError(f"Ray at --address {address!r} wants its auth token: set RAY_AUTH_MODE=token "
                                   "and the cluster's token (~/.ray/auth_token or RAY_AUTH_TOKEN)") from exc
             except (ConnectionError, ValueError, RuntimeError) as exc:
-                raise ConfigError(f"cannot reach Ray at --address {address!r}: {str(exc).splitlines()[0]}") from exc
+                first = (str(exc).splitlines() or [type(exc).__name__])[0]
+                where = f"reach Ray at --address {address!r}" if address else "start a local Ray instance"
+                raise ConfigError(f"cannot {where}: {first}") from exc
         try:
             have = ray.cluster_resources().get("CPU", 0.0)
             if address is None and sweep.cpus_per_trial > have:  # (a cluster may autoscale; a local Ray cannot)
@@ -159,11 +194,14 @@ def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpu
                 run_config=tune.RunConfig(name=sweep.name, storage_path=str(sweep_dir / "tune"), verbose=verbose,
                                           failure_config=tune.FailureConfig(max_failures=sweep.max_failures)),
             )
-            results = tuner.fit()  # Ctrl-C: Tune stops the trials and returns
+            try:
+                results = tuner.fit()  # Ctrl-C: Tune stops the trials and returns
+            except KeyboardInterrupt:  # a second Ctrl-C while Tune winds down
+                results = []
             for result in results:
                 if result.error is not None:
-                    tune_errors[result.config["trial"]] = f"{type(result.error).__name__}: " + \
-                        str(result.error).strip().splitlines()[-1][:300]
+                    last = (str(result.error).strip().splitlines() or [""])[-1][:300]
+                    tune_errors[result.config["trial"]] = f"{type(result.error).__name__}: {last}"
         finally:
             if started_here:
                 ray.shutdown()

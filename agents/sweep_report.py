@@ -18,7 +18,7 @@ import numpy as np
 from .evaluation import AgentSpec, evaluate_agent
 from .rl import ConfigError
 from .stats import aggregate
-from .sweep import RESULTS, trial_status
+from .sweep import FAILED_OUTCOMES, RESULTS, trial_error, trial_status
 
 METRIC_NAMES = ("iqm", "mean", "median", "optimality_gap")
 
@@ -39,8 +39,11 @@ def evaluate_sweep(sweep_dir: Path, episodes: int | None = None, seed: int | Non
     seed = summary["evaluation"]["seed"] if seed is None else seed
     trials = [t for t in summary["trials"] if env_ids is None or t["env"] in env_ids]
     for t in trials:  # the run dirs are the truth: a trial finished since (resumed by hand, say) counts
-        if t["status"] != "done" and trial_status(sweep_dir / t["run_dir"])["status"] == "done":
-            t.update(trial_status(sweep_dir / t["run_dir"]), retries=max(len(t["attempts"]) - 1, 0))
+        if t["status"] != "done":
+            st = trial_status(sweep_dir / t["run_dir"])
+            if st["status"] == "done":
+                t.update(st)
+                t.pop("final_error", None)
     if not trials:
         raise ConfigError(f"the sweep in {sweep_dir} has no trials on {env_ids}")
     runs = []
@@ -74,11 +77,12 @@ def evaluate_sweep(sweep_dir: Path, episodes: int | None = None, seed: int | Non
         "per_env": per_env, "overall": overall, "runs": runs,
         "references": [{k: r[k] for k in ("agent", "env", "capture_rate", "capture_rate_ci95", "success_rate",
                                           "mean_time_to_first_capture_s")} for r in refs],
-        "failed": [{"trial": t["trial"], "attempts": len(t["attempts"]), "error": t.get("final_error") or
-                    (t["attempts"][-1]["error"] if t["attempts"] else "never started")}
-                   for t in trials if t["status"] != "done"],
+        "failed": [{"trial": t["trial"], "attempts": len(t["attempts"]), "error": trial_error(t)}
+                   for t in trials if t["status"] == "failed"],
+        "unfinished": [{"trial": t["trial"], "status": t["status"], "attempts": len(t["attempts"])}
+                       for t in trials if t["status"] in ("pending", "unfinished")],
         "retried": [{"trial": t["trial"], "attempts": len(t["attempts"]),
-                     "lost": [a["error"] for a in t["attempts"] if a["outcome"] != "done"]}
+                     "lost": [a["error"] for a in t["attempts"][:-1] if a["outcome"] in FAILED_OUTCOMES]}
                     for t in trials if t["retries"]],
     }
 
@@ -92,11 +96,14 @@ def markdown(report: dict[str, Any]) -> str:
              f"{report['episodes']} held-out episodes per run (seeds {report['seed']}+); score = "
              f"{report['score']}. Intervals: 95% stratified bootstrap over runs ({report['bootstrap_reps']} "
              "resamples), rliable style.", "",
+             "Definitions are rliable's: IQM pools all runs (the mean of the middle 50 %); mean and median are "
+             "across envs of each env's mean over runs (within one env the median is its mean, so it is left "
+             "out there); optimality gap = 1 - mean of min(score, 1).", "",
              "## Per env", "",
-             "| configuration | env | runs | IQM | mean | median | optimality gap | per-seed scores |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| configuration | env | runs | IQM | mean | optimality gap | per-seed scores |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
     for g in report["per_env"]:
-        metrics = " | ".join(_ci(g[m]) for m in METRIC_NAMES)
+        metrics = " | ".join(_ci(g[m]) for m in ("iqm", "mean", "optimality_gap"))
         scores = ", ".join(f"{s:.3f}" for s in g["scores"])
         lines.append(f"| {g['configuration']} | {g['env']} | {g['n_runs']} | {metrics} | {scores} |")
     lines += ["", "## Across envs (stratified by env)", "",
@@ -111,11 +118,13 @@ def markdown(report: dict[str, Any]) -> str:
         for r in report["references"]:
             lo, hi = r["capture_rate_ci95"]
             lines.append(f"| {r['agent']} | {r['env']} | {r['capture_rate']:.3f} | [{lo:.3f}, {hi:.3f}] |")
-    lines += ["", "## Trials that failed or were retried", ""]
-    if not report["failed"] and not report["retried"]:
+    lines += ["", "## Trials that failed, were retried or have not finished", ""]
+    if not report["failed"] and not report["retried"] and not report["unfinished"]:
         lines.append("None: every trial finished on its first attempt.")
     for f in report["failed"]:
         lines.append(f"- FAILED {f['trial']} after {f['attempts']} attempts: {f['error']} (not in the statistics)")
+    for u in report["unfinished"]:
+        lines.append(f"- not finished {u['trial']} ({u['status']}, {u['attempts']} attempts; not in the statistics)")
     for r in report["retried"]:
         lines.append(f"- retried {r['trial']}: {r['attempts']} attempts; lost: {'; '.join(r['lost'])}")
     if report["per_env"]:

@@ -32,6 +32,7 @@ TOP_KEYS = {"name", "description", "seeds", "envs", "configurations", "trial", "
             "max_concurrent_trials", "evaluation"}
 CONFIG_KEYS = {"algo", "config", "timesteps", "n_envs", "params"}
 TRIAL_KEYS = {"checkpoint_every", "eval_every", "eval_episodes"}
+EVALUATION = {"episodes": 100, "seed": 10000}  # evaluate.py --sweep's defaults
 
 
 @dataclass(frozen=True)
@@ -51,7 +52,7 @@ class Sweep:
     cpus_per_trial: float = 1.0
     max_failures: int = 2
     max_concurrent_trials: int | None = None
-    evaluation: dict[str, int] = field(default_factory=lambda: {"episodes": 100, "seed": 10000})
+    evaluation: dict[str, int] = field(default_factory=lambda: dict(EVALUATION))
     source: dict[str, Any] = field(default_factory=dict)  # the YAML as read, saved as sweep.yaml
 
     def trial_dir(self, sweep_dir: Path, trial: Trial) -> Path:
@@ -75,6 +76,14 @@ def _mapping(value: Any, name: str, allowed: set[str]) -> dict[str, Any]:
     return value
 
 
+def _check_name(value: Any, what: str) -> str:
+    """Names become directory names: letters, digits, '-' and '_' only."""
+    text = str(value)
+    if not text or not text.replace("-", "").replace("_", "").isalnum():
+        raise ConfigError(f"{what} must be letters, digits, '-' or '_', got {value!r}")
+    return text
+
+
 def _config_path(value: Any, algo: str, where: Path) -> str:
     """Config files resolve against the project root (then the sweep file's folder): workers may run elsewhere."""
     rel = Path(value) if value is not None else Path(DEFAULT_CONFIG[algo])
@@ -90,9 +99,7 @@ def load_sweep(path: str | Path) -> Sweep:
     """Read and check a sweep file; ConfigError names the bad key (before any trial starts)."""
     path = Path(path)
     data = _mapping(read_yaml(path, "sweep file"), "sweep", TOP_KEYS)
-    name = str(data.get("name") or path.stem)
-    if not name.replace("-", "").replace("_", "").isalnum():
-        raise ConfigError(f"name must be letters, digits, '-' or '_', got {name!r}")
+    name = _check_name(data.get("name") or path.stem, "name")
     seeds = data.get("seeds", 5)
     if isinstance(seeds, int) and not isinstance(seeds, bool):
         seeds = list(range(_positive_int(seeds, "seeds")))
@@ -119,34 +126,48 @@ def load_sweep(path: str | Path) -> Sweep:
     concurrent = data.get("max_concurrent_trials")
     if concurrent is not None:
         concurrent = _positive_int(concurrent, "max_concurrent_trials")
-    evaluation = {"episodes": 100, "seed": 10000, **_mapping(data.get("evaluation"), "evaluation",
-                                                             {"episodes", "seed"})}
+    evaluation = {**EVALUATION, **_mapping(data.get("evaluation"), "evaluation", set(EVALUATION))}
     _positive_int(evaluation["episodes"], "evaluation.episodes")
     _positive_int(evaluation["seed"], "evaluation.seed", allow_zero=True)
 
     trials = []
     for cname, settings in configs.items():
-        if not str(cname).replace("-", "").replace("_", "").isalnum():
-            raise ConfigError(f"configuration names must be letters, digits, '-' or '_', got {cname!r}")
-        settings = _mapping(settings, f"configurations.{cname}", CONFIG_KEYS)
+        where = f"configurations.{cname}"
+        cname = _check_name(cname, "configuration names")
+        settings = _mapping(settings, where, CONFIG_KEYS)
         algo = settings.get("algo")
         if algo not in ALGOS:
-            raise ConfigError(f"configurations.{cname}.algo must be one of {sorted(ALGOS)}, got {algo!r}")
-        params = _mapping(settings.get("params"), f"configurations.{cname}.params", set(settings.get("params") or {}))
-        overrides = [f"{k}={json.dumps(v)}" for k, v in params.items()]  # JSON is YAML: apply_overrides parses it
+            raise ConfigError(f"{where}.algo must be one of {sorted(ALGOS)}, got {algo!r}")
+        params = settings.get("params") or {}
+        if not isinstance(params, dict):
+            raise ConfigError(f"{where}.params must be a mapping of hyperparameter -> value, got {params!r}")
+        overrides = []
+        for key, value in params.items():
+            try:  # JSON is YAML: apply_overrides parses it back to the same value
+                overrides.append(f"{key}={json.dumps(value)}")
+            except TypeError as exc:
+                raise ConfigError(f"{where}.params.{key}: plain numbers, strings, lists and mappings only, "
+                                  f"got {value!r}") from exc
         timesteps = settings.get("timesteps")
         if timesteps is not None:
             _positive_int(timesteps, f"configurations.{cname}.timesteps")
         n_envs = settings.get("n_envs")
         if n_envs is not None:
             _positive_int(n_envs, f"configurations.{cname}.n_envs")
-        config_file = _config_path(settings.get("config"), algo, path.parent)
+        try:
+            config_file = _config_path(settings.get("config"), algo, path.parent)
+        except ConfigError as exc:
+            raise ConfigError(f"{where}.config: {exc}") from exc
         for env_id in env_ids:
             for seed in seeds:
                 try:
                     cfg = run_config(algo, env_id, seed, timesteps, config_file, overrides, n_envs, **trial_opts)
                 except ConfigError as exc:
-                    raise ConfigError(f"configurations.{cname}: {exc}") from exc
+                    raise ConfigError(f"{where}: {exc}") from exc
                 cfg["sweep"] = {"name": name, "configuration": cname}
                 trials.append(Trial(f"{cname}-{env_id}-s{seed}", str(cname), algo, env_id, seed, cfg))
+    names = [t.name for t in trials]
+    if len(set(names)) != len(names):  # configuration keys 1 and "1", say
+        dup = next(n for n in names if names.count(n) > 1)
+        raise ConfigError(f"configurations give two trials the same name {dup!r}; rename one")
     return Sweep(name, trials, float(cpus), max_failures, concurrent, evaluation, data)

@@ -17,6 +17,11 @@ from stable_baselines3.common.callbacks import BaseCallback
 CONTROL_DT = 0.02
 
 
+def episode_capture_rate(ep: dict) -> float:
+    """Caught / spawned insects of one finished episode's VecMonitor info."""
+    return float(ep.get("captures", 0)) / max(float(ep.get("insects_spawned", 0)), 1.0)
+
+
 class HuntMetricsCallback(BaseCallback):
     def __init__(self) -> None:
         super().__init__()
@@ -29,8 +34,7 @@ class HuntMetricsCallback(BaseCallback):
             ep = info.get("episode")
             if ep is None:
                 continue
-            spawned = max(float(ep.get("insects_spawned", 0)), 1.0)
-            self._rates.append(float(ep.get("captures", 0)) / spawned)
+            self._rates.append(episode_capture_rate(ep))
             first = float(ep.get("first_capture_step", -1))
             if first >= 0:
                 self._ttc.append(first * CONTROL_DT)

@@ -78,7 +78,7 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
                params: list[str] | None = None, n_envs: int | None = None, checkpoint_every: int = 50_000,
                eval_every: int = 50_000, eval_episodes: int = 32) -> dict[str, Any]:
     """A new run's resolved configuration (what ``config.yaml`` holds); ConfigError names what is wrong."""
-    from agents.rl import ALGOS, TIER_OF, ConfigError, apply_overrides, load_hyperparams
+    from agents.rl import ALGOS, TIER_OF, ConfigError, apply_overrides, check_hyperparams, load_hyperparams
 
     if algo not in ALGOS:
         raise ConfigError(f"unknown algorithm {algo!r}; choose one of {sorted(ALGOS)}")
@@ -91,6 +91,7 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
     for key in ("n_envs", "n_timesteps"):
         if not isinstance(hyper.get(key), int) or hyper[key] < 1:
             raise ConfigError(f"{key} must be a positive integer, got {hyper.get(key)!r}")
+    check_hyperparams(algo, hyper)
     timesteps = timesteps if timesteps is not None else hyper["n_timesteps"]
     if timesteps < 1:
         raise ConfigError(f"--timesteps must be >= 1, got {timesteps}")
@@ -114,7 +115,13 @@ def read_events(run_dir: Path) -> list[dict[str, Any]]:
     path = Path(run_dir) / ATTEMPTS
     if not path.is_file():
         return []
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    events = []
+    for line in path.read_text().splitlines():
+        try:
+            events.append(json.loads(line))
+        except json.JSONDecodeError:  # a line torn by a crash (disk full, power): skip it, keep the rest
+            continue
+    return events
 
 
 def train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progress: bool,

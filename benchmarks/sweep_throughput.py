@@ -2,8 +2,8 @@
 
     python benchmarks/sweep_throughput.py runs/sweeps/ppo-quick --reference runs/ppo-1m
 
-Per trial: env steps / (done - first start) seconds; the sweep: all trials' steps / (last done - first
-start), i.e. what running trials side by side on Ray buys over one `train.py` run using every core (the
+Per trial: env steps / seconds spent in its attempts; the sweep: all trials' steps / (last done - first
+start) wall-clock, i.e. what running trials side by side on Ray buys over one `train.py` run using every core (the
 reference, e.g. `python train.py --algo ppo --env AmphibianHunt-v0 --timesteps 1000000 --run-dir runs/ppo-1m`).
 Run both on the same, otherwise idle machine.
 """
@@ -19,14 +19,24 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from agents.training import read_events  # noqa: E402
 
 
-def span(run_dir: Path) -> tuple[float, float, int]:
-    """(first start, last done, steps) of a finished run."""
+def span(run_dir: Path) -> tuple[float, float, float, int]:
+    """(first start, last done, seconds spent in attempts, steps) of a finished run.
+
+    An attempt lasts from its start line to its end line; a lost attempt (no end line) until the next start,
+    an upper bound. Idle time between attempts (after a Ctrl-C, say) is not counted.
+    """
     events = read_events(run_dir)
-    starts = [e["time"] for e in events if e["event"] == "start"]
     dones = [e for e in events if e["event"] == "done"]
+    starts = [i for i, e in enumerate(events) if e["event"] == "start"]
     if not starts or not dones:
         raise SystemExit(f"sweep_throughput.py: error: {run_dir} has no finished attempt in attempts.jsonl")
-    return min(starts), dones[-1]["time"], int(dones[-1]["timesteps"])
+    busy = 0.0
+    for i in starts:
+        end = next((e for e in events[i + 1:] if e["event"] != "start"), None)
+        nxt = next((e for e in events[i + 1:] if e["event"] == "start"), None)
+        stop = end if end is not None and (nxt is None or end["time"] <= nxt["time"]) else nxt
+        busy += (stop["time"] - events[i]["time"]) if stop is not None else 0.0
+    return events[starts[0]]["time"], dones[-1]["time"], busy, int(dones[-1]["timesteps"])
 
 
 def main() -> None:
@@ -39,15 +49,15 @@ def main() -> None:
         raise SystemExit(f"sweep_throughput.py: error: no trials with attempt logs under {args.sweep_dir}")
     spans = [span(t) for t in trials]
     print(f"{'trial':40s} {'seconds':>8s} {'steps':>9s} {'steps/s':>8s}")
-    for t, (a, b, n) in zip(trials, spans, strict=True):
-        print(f"{t.name:40s} {b - a:8.0f} {n:9d} {n / (b - a):8.0f}")
-    wall = max(b for _, b, _ in spans) - min(a for a, _, _ in spans)
-    total = sum(n for _, _, n in spans)
-    print(f"sweep: {len(trials)} trials, {total} steps in {wall:.0f} s = {total / wall:.0f} steps/s")
+    for t, (_, _, busy, n) in zip(trials, spans, strict=True):
+        print(f"{t.name:40s} {busy:8.0f} {n:9d} {n / busy:8.0f}")
+    wall = max(s[1] for s in spans) - min(s[0] for s in spans)
+    total = sum(s[3] for s in spans)
+    print(f"sweep: {len(trials)} trials, {total} steps in {wall:.0f} s wall-clock = {total / wall:.0f} steps/s")
     if args.reference:
-        a, b, n = span(Path(args.reference))
-        print(f"reference {args.reference}: {n} steps in {b - a:.0f} s = {n / (b - a):.0f} steps/s")
-        print(f"ratio sweep / reference: {(total / wall) / (n / (b - a)):.2f}")
+        _, _, busy, n = span(Path(args.reference))
+        print(f"reference {args.reference}: {n} steps in {busy:.0f} s = {n / busy:.0f} steps/s")
+        print(f"ratio sweep / reference: {(total / wall) / (n / busy):.2f}")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """The env, unmodified, inside other RL libraries (optional extras that `make test` installs)."""
 
 import numpy as np
+import pytest
 import torchrl
 
 import envs  # noqa: F401
@@ -24,6 +25,7 @@ def test_torchrl_gymenv_rollout_and_collector():
     assert torchrl.__version__
 
 
+@pytest.mark.xdist_group("sweep")  # with the sweep tests, whose kill timing a second Ray would crowd
 def test_rllib_ppo_trains_a_few_iterations_on_a_local_ray():
     import ray
     import torch

@@ -4,23 +4,29 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from agents.stats import aggregate, iqm, median, optimality_gap, stratified_bootstrap_ci
+from agents.stats import aggregate, iqm, mean, median, optimality_gap, stratified_bootstrap_ci
 
 
 @pytest.mark.parametrize("n", [1, 3, 4, 5, 8, 13, 40])
-def test_iqm_is_scipys_25_percent_trimmed_mean(n):
-    x = np.random.default_rng(n).uniform(0, 1, n)
-    assert iqm(x) == pytest.approx(sps.trim_mean(x, 0.25))
+def test_iqm_is_scipys_25_percent_trimmed_mean_of_all_runs_pooled(n):
+    rng = np.random.default_rng(n)
+    a, b = rng.uniform(0, 1, n), rng.uniform(0, 1, n + 2)
+    assert iqm([a]) == pytest.approx(sps.trim_mean(a, 0.25))
+    assert iqm([a, b]) == pytest.approx(sps.trim_mean(np.concatenate([a, b]), 0.25))
 
 
 def test_metrics_golden_values():
     x = np.array([0.0, 0.2, 0.4, 0.6, 1.0])
-    assert iqm(x) == pytest.approx(0.4)  # int(5/4) = 1 cut each end: mean(0.2, 0.4, 0.6)
-    assert iqm(np.array([0.0, 0.1, 0.5, 0.7, 0.9, 1.0, 1.0, 1.0])) == pytest.approx(0.775)  # mean of the middle 4
-    assert median(x) == pytest.approx(0.4)
-    assert optimality_gap(x) == pytest.approx((1.0 + 0.8 + 0.6 + 0.4 + 0.0) / 5)
-    assert optimality_gap(np.array([1.2, 0.5])) == pytest.approx(0.25)  # above the target counts as reaching it
-    batched = iqm(np.array([[0.0, 0.2, 0.4, 0.6, 1.0], [1, 1, 1, 1, 1]]))
+    assert iqm([x]) == pytest.approx(0.4)  # int(5/4) = 1 cut each end: mean(0.2, 0.4, 0.6)
+    assert iqm([np.array([0.0, 0.1, 0.5, 0.7, 0.9, 1.0, 1.0, 1.0])]) == pytest.approx(0.775)  # middle 4
+    # mean and median are across tasks of each task's mean (rliable), not pooled over runs
+    tasks = [np.array([0.0, 1.0]), np.array([0.5, 0.5, 0.5, 0.5]), np.array([0.9])]
+    assert mean(tasks) == pytest.approx((0.5 + 0.5 + 0.9) / 3)
+    assert median(tasks) == pytest.approx(0.5)
+    assert median([x]) == pytest.approx(x.mean())  # one task: its mean
+    assert optimality_gap([x]) == pytest.approx((1.0 + 0.8 + 0.6 + 0.4 + 0.0) / 5)
+    assert optimality_gap([np.array([1.2, 0.5])]) == pytest.approx(0.25)  # above the target counts as reaching it
+    batched = iqm([np.array([[0.0, 0.2, 0.4, 0.6, 1.0], [1, 1, 1, 1, 1]])])
     assert batched.shape == (2,) and batched[1] == 1.0
 
 
@@ -35,9 +41,10 @@ def test_interval_contains_the_estimate_and_narrows_with_more_runs():
 
 
 def test_stratified_resampling_keeps_each_task_whole():
-    # task A always scores 0, task B always 1: every stratified resample holds 3 zeros and 2 ones, so the mean
-    # is exactly 0.4 every time (an unstratified bootstrap over the 5 pooled scores would vary)
-    est, lo, hi = stratified_bootstrap_ci([np.zeros(3), np.ones(2)], lambda x: x.mean(axis=-1), reps=500)
+    # task A always scores 0, task B always 1: every stratified resample holds 3 zeros and 2 ones, so the
+    # pooled mean is exactly 0.4 every time (an unstratified bootstrap over the 5 pooled scores would vary)
+    pooled_mean = lambda tasks: np.concatenate(tasks, axis=-1).mean(axis=-1)  # noqa: E731
+    est, lo, hi = stratified_bootstrap_ci([np.zeros(3), np.ones(2)], pooled_mean, reps=500)
     assert est == lo == hi == pytest.approx(0.4)
 
 

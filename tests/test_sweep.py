@@ -121,17 +121,19 @@ def test_running_a_finished_sweep_again_starts_nothing(killed_sweep):
 
 
 def test_a_trial_that_keeps_failing_is_retried_and_reported(tmp_path):
+    # a failure no check can see before training: torch refuses a layer of -5 units when the policy is built
     bad = {**TINY, "name": "bad", "seeds": [0], "max_failures": 1,
            "configurations": {"broken": {"algo": "ppo", "timesteps": 256, "n_envs": 2,
-                                         "params": {"no_such_sb3_argument": 1}}}}
+                                         "params": {"policy_kwargs": {"net_arch": [-5]}}}}}
     out = cli("train.py", "--sweep", str(write(tmp_path / "bad.yaml", bad)), "--run-dir", str(tmp_path / "o"),
               "--no-progress")
     assert out.returncode == 1, out.stdout[-2000:]
     assert "trial broken-AmphibianHuntEasy-v0-s0 failed after 2 attempts" in out.stderr
-    assert "no_such_sb3_argument" in out.stderr
+    assert "negative dimension -5" in out.stderr
     results = json.loads((tmp_path / "o" / "sweep_results.json").read_text())
     (row,) = results["trials"]
     assert row["status"] == "failed" and [a["outcome"] for a in row["attempts"]] == ["error", "error"]
+    assert row["retries"] == 1
     assert results["failed"] == ["broken-AmphibianHuntEasy-v0-s0"]
     rep = cli("evaluate.py", "--sweep", str(tmp_path / "o"), "--out", str(tmp_path / "r"), "--agents", "servo")
     assert rep.returncode == 0, rep.stderr
@@ -163,6 +165,12 @@ def test_the_headline_sweep_covers_ppo_and_sac_on_every_tier_with_five_seeds():
     ({"trial": {"eval_every": 0}}, "eval_every must be a positive integer"),
     ({"resources": {"cpus_per_trial": 0}}, "resources.cpus_per_trial must be a positive number"),
     ({"max_failures": -1}, "max_failures must be a non-negative integer"),
+    ({"configurations": {"x": {"algo": "ppo", "params": 5}}}, "configurations.x.params must be a mapping"),
+    ({"configurations": {"x": {"algo": "ppo", "params": {"no_such_arg": 1}}}},
+     "configurations.x: unknown hyperparameter 'no_such_arg' for ppo"),
+    ({"configurations": {"x": {"algo": "ppo", "config": "nope.yaml"}}},
+     "configurations.x.config: config file not found: nope.yaml"),
+    ({"configurations": {1: {"algo": "ppo"}, "1": {"algo": "sac"}}}, "two trials the same name '1-"),
 ])
 def test_bad_sweep_files_name_the_key(tmp_path, change, message):
     with pytest.raises(ConfigError, match=message.replace(".", r"\.").replace("(", r"\(")):
@@ -179,13 +187,35 @@ def test_sweep_cli_errors_are_one_line_exit_2(tmp_path):
     assert out.returncode == 2 and "not a sweep dir" in out.stderr and len(out.stderr.splitlines()) == 1
 
 
-def test_a_sweep_dir_refuses_a_different_sweep(tmp_path):
+def test_a_sweep_dir_refuses_another_sweep_and_trials_whose_settings_changed(tmp_path):
     from agents.sweep import _check_sweep_dir
 
-    _check_sweep_dir(load_sweep(write(tmp_path / "a.yaml", TINY)), tmp_path / "o")
-    other = load_sweep(write(tmp_path / "b.yaml", {**TINY, "seeds": [5, 6]}))
-    with pytest.raises(ConfigError, match="holds a different sweep"):
-        _check_sweep_dir(other, tmp_path / "o")
+    first = load_sweep(write(tmp_path / "a.yaml", TINY))
+    _check_sweep_dir(first, tmp_path / "o")
+    with pytest.raises(ConfigError, match="holds sweep 'tiny', not 'other'"):
+        _check_sweep_dir(load_sweep(write(tmp_path / "b.yaml", {**TINY, "name": "other"})), tmp_path / "o")
+    # a trial that ran: its config.yaml is what a resume would continue
+    run = first.trial_dir(tmp_path / "o", first.trials[0])
+    run.mkdir(parents=True)
+    (run / "config.yaml").write_text(yaml.safe_dump(first.trials[0].cfg))
+    # retries, resources, evaluation and more seeds may change: no trial's run changes
+    _check_sweep_dir(load_sweep(write(tmp_path / "c.yaml", {**TINY, "max_failures": 3, "seeds": [0, 1, 2],
+                                                             "evaluation": {"episodes": 9}})), tmp_path / "o")
+    faster = {**TINY, "configurations": {"ppo": {**TINY["configurations"]["ppo"],
+                                                 "params": {**TINY["configurations"]["ppo"]["params"],
+                                                            "learning_rate": 0.01}}}}
+    with pytest.raises(ConfigError, match=f"trial {first.trials[0].name} already ran with a different hyperparams"):
+        _check_sweep_dir(load_sweep(write(tmp_path / "d.yaml", faster)), tmp_path / "o")
+
+
+def test_sweep_flags_that_only_fit_one_run_are_refused(tmp_path):
+    spec = str(write(tmp_path / "s.yaml", TINY))
+    for extra, needle in ((["--timesteps", "5"], "--timesteps does not apply with --sweep"),
+                          (["--algo", "sac"], "--algo does not apply with --sweep"),
+                          (["-p", "gamma=0.9"], "-p does not apply with --sweep"),
+                          (["--address", "auto", "--num-cpus", "2"], "--num-cpus only applies to a local Ray")):
+        out = cli("train.py", "--sweep", spec, *extra, timeout=120)
+        assert out.returncode == 2 and needle in out.stderr and len(out.stderr.strip().splitlines()) == 1
 
 
 def test_trial_names_and_configs_follow_the_grid(tmp_path):
@@ -293,21 +323,26 @@ def test_trial_status_reads_each_attempts_outcome_from_the_log(tmp_path):
     from agents.sweep import LOST, trial_status
     from agents.training import log_event
 
-    assert trial_status(tmp_path) == {"status": "pending", "attempts": []}
+    assert trial_status(tmp_path) == {"status": "pending", "attempts": [], "retries": 0}
     log_event(tmp_path, "start", pid=1, host="h", resumed_from=None)
     log_event(tmp_path, "start", pid=2, host="h", resumed_from="c/rl_model_512_steps.zip")  # 1 died silently
     log_event(tmp_path, "error", error="ValueError: boom")
     log_event(tmp_path, "start", pid=3, host="h", resumed_from="c/rl_model_512_steps.zip")
     log_event(tmp_path, "interrupted", timesteps=900)
+    with open(tmp_path / "attempts.jsonl", "a") as f:
+        f.write('{"event": "do')  # a line torn by a crash is skipped, the rest still reads
     st = trial_status(tmp_path)
-    assert st["status"] == "failed"
+    assert st["status"] == "unfinished" and st["retries"] == 2  # two failed attempts were followed by another
     assert [(a["outcome"], a["error"]) for a in st["attempts"]] == [
         ("lost", LOST), ("error", "ValueError: boom"), ("interrupted", "interrupted; a checkpoint was saved")]
+    with open(tmp_path / "attempts.jsonl", "a") as f:
+        f.write("\n")
     log_event(tmp_path, "start", pid=4, host="h", resumed_from="c/rl_model_900_steps.zip")
     log_event(tmp_path, "done", timesteps=2048)
-    assert trial_status(tmp_path)["status"] == "failed"  # done, but no model.zip: not finished
+    assert trial_status(tmp_path)["status"] == "unfinished"  # done, but no model.zip: not finished
     (tmp_path / "model.zip").write_bytes(b"")
     st = trial_status(tmp_path)
+    assert st["retries"] == 2  # the interrupted attempt was resumed, not retried
     assert st["status"] == "done" and st["attempts"][-1] == {"attempt": 4, "pid": 4, "host": "h", "resumed_from":
                                                              "c/rl_model_900_steps.zip", "outcome": "done",
                                                              "error": None, "timesteps": 2048}
@@ -318,12 +353,14 @@ def test_ctrl_c_stops_the_sweep_and_the_same_command_resumes_it(tmp_path):
            "configurations": {"ppo": {**TINY["configurations"]["ppo"], "timesteps": 16000}}}
     args = [sys.executable, "train.py", "--sweep", str(write(tmp_path / "i.yaml", one)), "--run-dir",
             str(tmp_path / "o"), "--no-progress"]
-    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # its own process group, signalled as a whole: what Ctrl-C in a terminal does
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
     trial = tmp_path / "o" / "trials" / KILLED
     deadline = time.time() + 240
     while time.time() < deadline and not list((trial / "checkpoints").glob("rl_model_*_steps.zip")):
         time.sleep(0.2)
-    proc.send_signal(signal.SIGINT)
+    os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 130, err[-2000:]
     assert "sweep interrupted with 1 trials unfinished; the same command resumes them" in err
@@ -336,3 +373,20 @@ def test_ctrl_c_stops_the_sweep_and_the_same_command_resumes_it(tmp_path):
 
     st = trial_status(trial)
     assert st["status"] == "done" and st["attempts"][1]["resumed_from"] is not None  # continued, not restarted
+
+
+def test_the_report_counts_a_trial_finished_after_the_sweep_recorded_it(killed_sweep, tmp_path):
+    import shutil
+
+    sweep = tmp_path / "sweep"
+    shutil.copytree(killed_sweep["out"], sweep)
+    results = json.loads((sweep / "sweep_results.json").read_text())
+    row = next(r for r in results["trials"] if r["trial"] != KILLED)
+    row.update(status="failed", final_error="RayTaskError: gone", retries=5)  # as a failed sweep left it
+    results["failed"] = [row["trial"]]
+    (sweep / "sweep_results.json").write_text(json.dumps(results))
+    from agents.sweep_report import evaluate_sweep
+
+    report = evaluate_sweep(sweep, episodes=1, references=[])
+    assert report["failed"] == [] and report["per_env"][0]["n_runs"] == 2  # its run dir says it finished
+    assert [r["trial"] for r in report["retried"]] == [KILLED]
