@@ -23,8 +23,6 @@ from .sweep_spec import Sweep
 from .training import latest_checkpoint, log_event, read_events
 
 RESULTS = "sweep_results.json"
-
-
 LOST = "worker died (no exit recorded)"
 FAILED_OUTCOMES = ("error", "lost")
 
@@ -40,8 +38,9 @@ def trial_status(run_dir: Path) -> dict[str, Any]:
                              "resumed_from": e.get("resumed_from"), "outcome": "lost", "error": LOST,
                              "timesteps": None})
         elif attempts and attempts[-1]["outcome"] == "lost":  # the attempt's end line
-            error = e.get("error") or ("interrupted; a checkpoint was saved" if e["event"] == "interrupted" else None)
-            attempts[-1].update(outcome=e["event"], error=error, timesteps=e.get("timesteps"))
+            event = e.get("event", "error")
+            error = e.get("error") or ("interrupted; a checkpoint was saved" if event == "interrupted" else None)
+            attempts[-1].update(outcome=event, error=error, timesteps=e.get("timesteps"))
     done = bool(attempts) and attempts[-1]["outcome"] == "done" and (Path(run_dir) / "model.zip").is_file()
     # retries: failed attempts that another attempt followed (a resume after Ctrl-C is not one)
     retries = sum(a["outcome"] in FAILED_OUTCOMES for a in attempts[:-1])
