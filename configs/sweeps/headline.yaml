@@ -1,8 +1,9 @@
 # The benchmark's headline: PPO and SAC on every tier over 5 seeds (30 trials), on Ray Tune.
 #   python train.py --sweep configs/sweeps/headline.yaml [--address auto]   # -> runs/sweeps/headline/
 #   python evaluate.py --sweep runs/sweeps/headline                         # -> reports/sweep-headline/
-# Cost on the 2-core reference machine: a PPO trial ~6 min (3M steps at ~8.7k steps/s), a SAC trial ~2 h
-# (2M steps at ~270 steps/s), about 31 h in all one trial per core; a cluster runs the grid in parallel.
+# Cost on the 2-core reference machine, one CPU per trial: a PPO trial ~9 min (3M steps at the ~5.6k steps/s
+# measured for ppo-hard's trials), a SAC trial 2 h or more (2M steps; ~270 steps/s with both cores, slower on
+# one): about 32 trial-hours, ~16 h of wall-clock two trials at a time. A cluster runs the grid in parallel.
 name: headline
 seeds: [0, 1, 2, 3, 4]
 envs: [AmphibianHuntEasy-v0, AmphibianHunt-v0, AmphibianHuntHard-v0]
