@@ -20,6 +20,7 @@ from envs.hunt import SCENARIOS
 
 from .rl import TIER_OF, ConfigError, PolicyAgent
 from .servo import VisualServoAgent
+from .stats import mean, stratified_bootstrap_ci
 
 ENV_IDS = set(TIER_OF)
 
@@ -70,9 +71,8 @@ def make_agent(spec: AgentSpec, env: Any, seed: int):
 
 
 def bootstrap_ci(x: np.ndarray, seed: int, n: int = 10_000) -> list[float]:
-    rng = np.random.default_rng(seed)
-    means = rng.choice(x, size=(n, len(x)), replace=True).mean(axis=1)
-    return [float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))]
+    """95% percentile bootstrap interval of the mean over episodes (agents.stats, one task)."""
+    return list(stratified_bootstrap_ci([x], mean, reps=n, seed=seed)[1:])
 
 
 def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int) -> dict[str, Any]:

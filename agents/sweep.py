@@ -90,13 +90,11 @@ def run_trial(config: dict[str, Any], cells: dict[str, dict[str, Any]]) -> None:
     run_dir = Path(config["run_dir"])
     cfg = config["cfg"]
     torch.set_num_threads(max(1, int(config["cpus"])))
-    if trial_status(run_dir)["status"] == "done":  # a retry after the worker died past its last line
-        tune.report({"timesteps": read_events(run_dir)[-1]["timesteps"], "finished": 1})
-        return
-    ckpt = latest_checkpoint(run_dir, cfg)
-    status = train(cfg, run_dir, ckpt, progress=False, extra_callbacks=[_tune_report(cfg["checkpoint_every"])])
-    if status != 0:
-        raise RuntimeError(f"trial {run_dir.name} stopped with status {status}")
+    if trial_status(run_dir)["status"] != "done":  # done already: a retry after the worker died past its last line
+        ckpt = latest_checkpoint(run_dir, cfg)
+        status = train(cfg, run_dir, ckpt, progress=False, extra_callbacks=[_tune_report(cfg["checkpoint_every"])])
+        if status != 0:
+            raise RuntimeError(f"trial {run_dir.name} stopped with status {status}")
     tune.report({"timesteps": read_events(run_dir)[-1]["timesteps"], "finished": 1})
 
 
