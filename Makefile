@@ -25,8 +25,8 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(PY) train.py --algo ppo --env AmphibianHunt-v0 --timesteps $(TIMESTEPS) --run-dir $(RUN_DIR)
-	$(PY) evaluate.py --agents servo,random,ppo=$(RUN_DIR)/model.zip$(REF_AGENTS) --env AmphibianHunt-v0 \
+	$(PY) train.py --algo ppo --env AmphibianHunt-v1 --timesteps $(TIMESTEPS) --run-dir $(RUN_DIR)
+	$(PY) evaluate.py --agents servo,random,ppo=$(RUN_DIR)/model.zip$(REF_AGENTS) --env AmphibianHunt-v1 \
 		--episodes $(EPISODES) --seed 10000 --out reports/make-run
 
 # `make sweep SWEEP=ppo-quick`: a grid of configs/sweeps/$(SWEEP).yaml on Ray Tune, then its report across seeds
@@ -54,6 +54,8 @@ bench: $(STAMP)
 
 regen: $(STAMP)
 	$(PY) -m envs.creature.codegen
+	# numba's cache does not see a callee's new source: drop it, so every kernel compiles anew
+	find envs -name '*.nb[ic]' -delete
 
 clean:
 	rm -rf $(VENV) .pytest_cache

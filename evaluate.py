@@ -64,7 +64,7 @@ def evaluate_sweep_cli(args: argparse.Namespace) -> int:
 def main(argv: list[str] | None = None) -> int:
     ap = _Parser(prog="evaluate.py", description=__doc__.splitlines()[0])
     ap.add_argument("--agents", default=None, help="default: servo,random (with --sweep: servo)")
-    ap.add_argument("--env", default=None, help="default: AmphibianHunt-v0 (with --sweep: the sweep's envs)")
+    ap.add_argument("--env", default=None, help="default: AmphibianHunt-v1 (with --sweep: the sweep's envs)")
     ap.add_argument("--episodes", type=int, default=None, help="default: 200 (with --sweep: the sweep file's)")
     ap.add_argument("--seed", type=int, default=None, help="first episode seed; default 10000 (or the sweep's)")
     ap.add_argument("--out", default=None, help="default: reports/latest (with --sweep: reports/sweep-NAME)")
@@ -82,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise ConfigError("--video does not apply with --sweep")
             return evaluate_sweep_cli(args)
         specs = parse_agents(args.agents if args.agents is not None else "servo,random")
-        env_ids = _env_ids(args.env) or ["AmphibianHunt-v0"]
+        env_ids = _env_ids(args.env) or ["AmphibianHunt-v1"]
         episodes = args.episodes or 200
         seed = 10000 if args.seed is None else args.seed
         out = Path(args.out or "reports/latest")

@@ -4,7 +4,7 @@ A sweep YAML (``configs/sweeps/NAME.yaml``)::
 
     name: headline                      # default: the file's stem
     seeds: [0, 1, 2, 3, 4]              # or a count: 5 means 0..4
-    envs: [AmphibianHuntEasy-v0, AmphibianHunt-v0, AmphibianHuntHard-v0]
+    envs: [AmphibianHuntEasy-v1, AmphibianHunt-v1, AmphibianHuntHard-v1]
     configurations:                     # name -> train.py settings
       ppo: {algo: ppo, timesteps: 3000000}
       sac: {algo: sac, config: configs/sac.yaml, timesteps: 1000000, n_envs: 8, params: {learning_starts: 10000}}

@@ -4,7 +4,7 @@
 
 Per trial: env steps / seconds spent in its attempts; the sweep: all trials' steps / (last done - first
 start) wall-clock, i.e. what running trials side by side on Ray buys over one `train.py` run using every core (the
-reference, e.g. `python train.py --algo ppo --env AmphibianHunt-v0 --timesteps 1000000 --run-dir runs/ppo-1m`).
+reference, e.g. `python train.py --algo ppo --env AmphibianHunt-v1 --timesteps 1000000 --run-dir runs/ppo-1m`).
 Run both on the same, otherwise idle machine.
 """
 

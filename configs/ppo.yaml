@@ -1,6 +1,6 @@
 # PPO hyperparameters keyed by env id (RL Zoo style). Plain values only: activation_fn is a name
 # ("tanh", "relu"), never an evaluated string. `normalize` wraps the env in VecNormalize (observations).
-AmphibianHuntEasy-v0: &ppo
+AmphibianHuntEasy-v1: &ppo
   n_envs: 32
   n_timesteps: 3000000
   policy: MlpPolicy
@@ -17,5 +17,5 @@ AmphibianHuntEasy-v0: &ppo
     net_arch: {pi: [256, 256], vf: [256, 256]}
     activation_fn: tanh
     log_std_init: -0.5
-AmphibianHunt-v0: *ppo
-AmphibianHuntHard-v0: *ppo
+AmphibianHunt-v1: *ppo
+AmphibianHuntHard-v1: *ppo

@@ -1,5 +1,5 @@
 # SAC hyperparameters keyed by env id (RL Zoo style). Plain values only.
-AmphibianHuntEasy-v0: &sac
+AmphibianHuntEasy-v1: &sac
   n_envs: 8
   n_timesteps: 500000
   policy: MlpPolicy
@@ -16,5 +16,5 @@ AmphibianHuntEasy-v0: &sac
   policy_kwargs:
     net_arch: [256, 256]
     activation_fn: relu
-AmphibianHunt-v0: *sac
-AmphibianHuntHard-v0: *sac
+AmphibianHunt-v1: *sac
+AmphibianHuntHard-v1: *sac

@@ -1,8 +1,8 @@
 """AmphibianHunt environments. Importing this package registers the gymnasium ids:
 
-``AmphibianHunt-v0`` (standard), ``AmphibianHuntEasy-v0`` and ``AmphibianHuntHard-v0``, each with a
-``max_episode_steps`` and a native ``vector_entry_point``; so ``gymnasium.make("envs:AmphibianHunt-v0")`` and
-``gymnasium.make_vec("AmphibianHunt-v0", num_envs=N, vectorization_mode="vector_entry_point")`` work.
+``AmphibianHunt-v1`` (standard), ``AmphibianHuntEasy-v1`` and ``AmphibianHuntHard-v1``, each with a
+``max_episode_steps`` and a native ``vector_entry_point``; so ``gymnasium.make("envs:AmphibianHunt-v1")`` and
+``gymnasium.make_vec("AmphibianHunt-v1", num_envs=N, vectorization_mode="vector_entry_point")`` work.
 """
 
 from gymnasium.envs.registration import register, registry

@@ -116,22 +116,58 @@ def test_static_hold_needs_exactly_gravity(model):
 
 
 def test_water_terms_are_separate_and_documented_signs(model):
-    q = np.array(Q_REST)
+    q = np.array(Q_REST)  # body 25 cm deep, tongue in and up: the tip is 15 cm under water
     p = model.params
-    # at rest: only buoyancy, pushing the body up (q1) and nothing else
+    # at rest: only buoyancy, on the body (q1) and on the tip (along q1, and the jaw and tongue, both up)
     f = model.water_force(q, np.zeros(7))
-    np.testing.assert_allclose(f, [p.buoyancy_force, 0, 0, 0, 0, 0, 0], atol=1e-15)
-    assert p.buoyancy_force == pytest.approx(1000 * (0.10 / 1050) * 9.81)
-    # moving the body up at 0.1 m/s: drag opposes with linear + quadratic parts
+    bb, bt = p.buoyancy_force, p.tip_buoyancy_force
+    np.testing.assert_allclose(f, [bb + bt, 0, 0, 0, bt, 0, bt], atol=1e-15)
+    # one radius per sphere: 1050 kg/m^3 for the body, 1100 for the tip
+    assert p.body_volume * 1050 == pytest.approx(p.m1) and p.tip_volume * 1100 == pytest.approx(p.m2)
+    assert bb == pytest.approx(1000 * (0.10 / 1050) * 9.81)
+    assert p.body_drag_quadratic == pytest.approx(0.5 * 1000 * 0.47 * np.pi * p.body_radius**2)
+    assert p.I1 == pytest.approx(0.4 * p.m1 * p.body_radius**2)
+    # moving the body up at 0.1 m/s: drag on both spheres opposes with linear + quadratic parts
     qd = np.array([0.1, 0, 0, 0, 0, 0, 0])
-    drag = model.water_force(q, qd)[0] - p.buoyancy_force
+    drag = model.water_force(q, qd)[0] - bb - bt
     v = 0.1
     expected = -(p.body_drag_linear * v + p.body_drag_quadratic * v * v
                  + p.tip_drag_linear * v + p.tip_drag_quadratic * v * v)
     assert drag == pytest.approx(expected, rel=1e-12)
-    dry = CreatureModel(p.replace(water_density=0.0, body_drag_linear=0.0, body_drag_quadratic=0.0,
-                                  tip_drag_linear=0.0, tip_drag_quadratic=0.0))
+    # the tip in the air (tongue out 15 cm above the surface): neither buoyancy nor drag on it
+    up = np.array([-0.12, 0.0, 0.0, np.pi / 2, 0.03, 0.0, 0.15])
+    assert model.tip_position(up)[2] > p.tip_radius
+    np.testing.assert_allclose(model.water_force(up, qd), [bb - p.body_drag_linear * v
+                                                           - p.body_drag_quadratic * v * v, 0, 0, 0, 0, 0, 0],
+                               rtol=1e-12, atol=1e-15)
+    dry = CreatureModel(p.replace(water_density=0.0))
     np.testing.assert_array_equal(dry.water_force(q, qd), 0.0)
+    assert dry.params.body_added_mass == 0.0
+    np.testing.assert_allclose(np.diag(model.mass_matrix(q))[:3] - np.diag(dry.mass_matrix(q))[:3],
+                               0.5 * 1000 * p.body_volume)  # the body's added mass, C_a = 1/2
+
+
+def test_tip_buoyancy_fades_smoothly_through_the_surface_and_is_a_potential_force(model):
+    """Submerged fraction of the tip sphere: 1 below, 0 above, continuous; -dU/dq equals the force."""
+    p = model.params
+    q = np.array([-0.20, 0.0, 0.0, np.pi / 2, 0.0, 0.0, 0.0])
+    z0 = model.tip_position(q)[2]
+    lengths = np.linspace(0.0, 0.15, 301)
+    qs = np.tile(q, (len(lengths), 1))
+    qs[:, 6] = lengths
+    z = z0 + lengths
+    f = model.water_force(qs, np.zeros_like(qs))[:, 6]  # buoyancy along the tongue (pointing up)
+    np.testing.assert_allclose(f[z < -p.tip_radius], p.tip_buoyancy_force, rtol=1e-12)
+    np.testing.assert_allclose(f[z > p.tip_radius], 0.0, atol=1e-15)
+    assert np.abs(np.diff(f)).max() < 0.05 * p.tip_buoyancy_force  # no jump at the surface
+    eps = 1e-7
+    for qq in qs[::20]:
+        dq = np.zeros(7)
+        dq[6] = eps
+        dU = (model.water_potential(qq + dq) - model.water_potential(qq - dq)) / (2 * eps)
+        assert -dU == pytest.approx(model.water_force(qq, np.zeros(7))[6], abs=1e-8)
+
+
     # forward_dynamics stays rigid-body; the wet variant adds the water force
     rng = np.random.default_rng(3)
     q2, qd2 = random_states(model, 5, seed=12)

@@ -41,11 +41,11 @@ def test_passive_checker_warns_of_nothing(tier):
 
 
 def test_registration_and_make_from_the_package_name():
-    env = gym.make("envs:AmphibianHunt-v0")
+    env = gym.make("envs:AmphibianHunt-v1")
     assert env.spec.max_episode_steps == 1000 and isinstance(env.unwrapped, HuntingEnv)
-    assert gym.spec("AmphibianHuntEasy-v0").max_episode_steps == 500
-    assert gym.spec("AmphibianHuntHard-v0").max_episode_steps == 1500
-    v = gym.make_vec("AmphibianHunt-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    assert gym.spec("AmphibianHuntEasy-v1").max_episode_steps == 500
+    assert gym.spec("AmphibianHuntHard-v1").max_episode_steps == 1500
+    v = gym.make_vec("AmphibianHunt-v1", num_envs=3, vectorization_mode="vector_entry_point")
     assert isinstance(v, HuntingVectorEnv) and v.num_envs == 3 and v.max_episode_steps == 1000
     assert v.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
 
@@ -85,7 +85,7 @@ def test_ten_thousand_random_steps_stay_in_the_space_and_the_limits(tier):
 
 
 def test_oracle_catches_the_insect_in_easy():
-    env = gym.make("AmphibianHuntEasy-v0", action_mode="velocity")
+    env = gym.make("AmphibianHuntEasy-v1", action_mode="velocity")
     successes = 0
     for seed in range(5):
         env.reset(seed=seed)
@@ -99,7 +99,7 @@ def test_oracle_catches_the_insect_in_easy():
 
 
 def test_a_creature_that_never_extends_its_tongue_catches_nothing():
-    env = gym.make("AmphibianHuntEasy-v0", action_mode="velocity")
+    env = gym.make("AmphibianHuntEasy-v1", action_mode="velocity")
     for seed in range(3):
         env.reset(seed=seed)
         for _ in range(300):
@@ -146,8 +146,8 @@ def test_a_strike_that_misses_is_penalized():
 
 def test_vector_env_equals_sync_vector_env_step_for_step():
     kw = dict(max_episode_steps=25)
-    native = gym.make_vec("AmphibianHuntEasy-v0", num_envs=4, vectorization_mode="vector_entry_point", **kw)
-    sync = gym.make_vec("AmphibianHuntEasy-v0", num_envs=4, vectorization_mode="sync", **kw)
+    native = gym.make_vec("AmphibianHuntEasy-v1", num_envs=4, vectorization_mode="vector_entry_point", **kw)
+    sync = gym.make_vec("AmphibianHuntEasy-v1", num_envs=4, vectorization_mode="sync", **kw)
     o1, i1 = native.reset(seed=3)
     o2, i2 = sync.reset(seed=3)
     np.testing.assert_array_equal(o1, o2)
@@ -165,7 +165,7 @@ def test_vector_env_equals_sync_vector_env_step_for_step():
 
 def test_noisy_tier_vector_env_equals_single_envs():
     native = HuntingVectorEnv(3, scenario="hard", max_episode_steps=40)
-    singles = [gym.make("AmphibianHuntHard-v0", max_episode_steps=40) for _ in range(3)]
+    singles = [gym.make("AmphibianHuntHard-v1", max_episode_steps=40) for _ in range(3)]
     o = native.reset(seed=11)[0]
     for i, e in enumerate(singles):
         np.testing.assert_array_equal(o[i], e.reset(seed=11 + i)[0])
@@ -233,7 +233,7 @@ def test_configs_mirror_the_scenarios():
 
 
 def test_rgb_array_frames_and_a_recorded_video(tmp_path):
-    env = gym.make("AmphibianHuntEasy-v0", render_mode="rgb_array")
+    env = gym.make("AmphibianHuntEasy-v1", render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
     assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3

@@ -12,7 +12,7 @@ def test_torchrl_gymenv_rollout_and_collector():
     from torchrl.envs import GymEnv
     from torchrl.envs.utils import check_env_specs
 
-    env = GymEnv("AmphibianHuntEasy-v0")
+    env = GymEnv("AmphibianHuntEasy-v1")
     check_env_specs(env)  # TorchRL's own conformance check of specs against real rollouts
     env.set_seed(0)
     td = env.rollout(40)
@@ -34,7 +34,7 @@ def test_rllib_ppo_trains_a_few_iterations_on_a_local_ray():
     ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)  # never a running cluster
     try:
         # the "module:id" form makes RLlib's remote env runner import envs (which registers the ids) itself
-        config = (PPOConfig().environment("envs:AmphibianHuntEasy-v0")
+        config = (PPOConfig().environment("envs:AmphibianHuntEasy-v1")
                   .env_runners(num_env_runners=1, num_envs_per_env_runner=2)
                   .training(train_batch_size_per_learner=1000, minibatch_size=250, num_epochs=2)
                   .debugging(seed=0))
@@ -54,7 +54,7 @@ def test_rllib_ppo_trains_a_few_iterations_on_a_local_ray():
         assert any(not torch.equal(a, b) for a, b in zip(before, after, strict=True)), "PPO changed no weight"
         import gymnasium as gym
 
-        env = gym.make("AmphibianHuntEasy-v0")
+        env = gym.make("AmphibianHuntEasy-v1")
         obs, _ = env.reset(seed=0)
         out = module.forward_inference({"obs": torch.as_tensor(obs[None])})
         dist = module.get_inference_action_dist_cls().from_logits(out["action_dist_inputs"])

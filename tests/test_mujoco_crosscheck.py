@@ -31,8 +31,9 @@ def test_mass_matrix_and_bias_match_mujoco(model, mj):
 def test_one_second_trajectories_agree(model):
     """A 1 s computed-torque strike to random targets (50 Hz zero-order hold) in both simulators.
 
-    Both use RK4 with the same substep, so they differ only by truncation-level terms (our energy guard
-    removes RK4's energy gain): the gap must be tiny and shrink like a 4th-order method's.
+    Both use RK4 with the same substep (MuJoCo applies the joint damping as a passive force), so they
+    differ only by truncation and rounding: the gap must be tiny, and shrink like a 4th-order method's
+    unless it is already at rounding level.
     """
     q0, qd0 = random_states(model, 4, seed=21)
     targets, _ = random_states(model, 4, seed=22)
@@ -42,7 +43,7 @@ def test_one_second_trajectories_agree(model):
         return model.gravity(q) + model.coriolis(q, qd) @ qd + model.mass_matrix(q) @ (25.0 * e - 10.0 * qd)
 
     gaps = {}
-    for n_sub in (10, 20):
+    for n_sub in (40, 80):
         h = 0.02 / n_sub
         m = mujoco.MjModel.from_xml_string(creature_mjcf(model.params, timestep=h))
         d = mujoco.MjData(m)
@@ -60,5 +61,5 @@ def test_one_second_trajectories_agree(model):
             np.testing.assert_allclose(d.qvel, qd, rtol=0, atol=1e-3)
             gap = max(gap, np.abs(d.qpos - q).max())
         gaps[n_sub] = gap
-    assert gaps[10] < 3e-5  # metres / radians, at the default 2 ms substep
-    assert gaps[20] < gaps[10] / 8  # halving h shrinks the gap at least 8x (4th order: ~16x)
+    assert gaps[40] < 3e-6  # metres / radians, at the default 0.5 ms substep
+    assert gaps[80] < max(gaps[40] / 8, 1e-9)  # halving h shrinks it at least 8x (4th order: ~16x)

@@ -113,12 +113,12 @@ def test_it_never_outputs_nan_or_exceeds_the_actuator_limits():
 
 
 def test_from_env_single_wrapped_and_vector_and_bad_input():
-    wrapped = gym.make("AmphibianHuntEasy-v0")
+    wrapped = gym.make("AmphibianHuntEasy-v1")
     agent = VisualServoAgent.from_env(wrapped)
     obs, _ = wrapped.reset(seed=0)
     a, state = agent.predict(obs)
     assert a.shape == (7,) and state is None and agent.mode[0] == APPROACH
-    vec = gym.make_vec("AmphibianHuntEasy-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    vec = gym.make_vec("AmphibianHuntEasy-v1", num_envs=3, vectorization_mode="vector_entry_point")
     assert VisualServoAgent.from_env(vec).n_envs == 3
     with pytest.raises(ValueError, match="obs_mode='features'"):
         VisualServoAgent.from_env(HuntingEnv("easy", obs_mode="state"))

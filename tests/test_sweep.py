@@ -20,7 +20,7 @@ pytestmark = pytest.mark.xdist_group("sweep")  # one worker builds the module's 
 TINY = {
     "name": "tiny",
     "seeds": [0, 1],
-    "envs": ["AmphibianHuntEasy-v0"],
+    "envs": ["AmphibianHuntEasy-v1"],
     # 30k steps at ~1-3k steps/s leave seconds to kill a worker after its first checkpoint
     "configurations": {"ppo": {"algo": "ppo", "timesteps": 30000, "n_envs": 4,
                                "params": {"n_steps": 64, "batch_size": 128, "n_epochs": 1}}},
@@ -29,7 +29,7 @@ TINY = {
     "max_failures": 1,
     "evaluation": {"episodes": 3, "seed": 10000},
 }
-KILLED = "ppo-AmphibianHuntEasy-v0-s0"
+KILLED = "ppo-AmphibianHuntEasy-v1-s0"
 
 
 def write(path: Path, data: dict) -> Path:
@@ -65,13 +65,13 @@ def test_a_killed_trial_is_retried_from_its_checkpoint_and_the_sweep_finishes(ki
     assert killed_sweep["rc"] == 0, killed_sweep["output"][-3000:]
     results = json.loads((killed_sweep["out"] / "sweep_results.json").read_text())
     rows = {r["trial"]: r for r in results["trials"]}
-    assert set(rows) == {KILLED, "ppo-AmphibianHuntEasy-v0-s1"} and results["failed"] == []
+    assert set(rows) == {KILLED, "ppo-AmphibianHuntEasy-v1-s1"} and results["failed"] == []
     killed = rows[KILLED]
     assert killed["status"] == "done" and killed["retries"] == 1 and len(killed["attempts"]) == 2
     first, second = killed["attempts"]
     assert first["pid"] == killed_sweep["killed"] and first["outcome"] == "lost"
     assert second["outcome"] == "done" and second["resumed_from"] and "checkpoints/rl_model_" in second["resumed_from"]
-    untouched = rows["ppo-AmphibianHuntEasy-v0-s1"]
+    untouched = rows["ppo-AmphibianHuntEasy-v1-s1"]
     assert untouched["retries"] == 0 and untouched["attempts"][0]["resumed_from"] is None
     from stable_baselines3 import PPO
 
@@ -99,14 +99,14 @@ def test_sweep_results_reach_the_report_across_seeds(killed_sweep, tmp_path):
     from agents.evaluation import AgentSpec, evaluate_agent
 
     model = killed_sweep["out"] / "trials" / KILLED / "model.zip"
-    alone = evaluate_agent(AgentSpec("ppo", "ppo", model), "AmphibianHuntEasy-v0", 3, 10000)
+    alone = evaluate_agent(AgentSpec("ppo", "ppo", model), "AmphibianHuntEasy-v1", 3, 10000)
     assert runs[0]["capture_rate"] == alone["capture_rate"]
     est, lo, hi = report["overall"][0]["iqm"]
     assert lo <= est <= hi
     assert [r["agent"] for r in report["references"]] == ["servo"]
     assert report["retried"][0]["trial"] == KILLED and report["failed"] == []
     md = (tmp_path / "sweep_report.md").read_text()
-    assert "retried ppo-AmphibianHuntEasy-v0-s0" in md and (tmp_path / "sweep_iqm.png").stat().st_size > 1000
+    assert "retried ppo-AmphibianHuntEasy-v1-s0" in md and (tmp_path / "sweep_iqm.png").stat().st_size > 1000
 
 
 def test_running_a_finished_sweep_again_starts_nothing(killed_sweep):
@@ -128,18 +128,18 @@ def test_a_trial_that_keeps_failing_is_retried_and_reported(tmp_path):
     out = cli("train.py", "--sweep", str(write(tmp_path / "bad.yaml", bad)), "--run-dir", str(tmp_path / "o"),
               "--no-progress")
     assert out.returncode == 1, out.stdout[-2000:]
-    assert "trial broken-AmphibianHuntEasy-v0-s0 failed after 2 attempts" in out.stderr
+    assert "trial broken-AmphibianHuntEasy-v1-s0 failed after 2 attempts" in out.stderr
     assert "negative dimension -5" in out.stderr
     results = json.loads((tmp_path / "o" / "sweep_results.json").read_text())
     (row,) = results["trials"]
     assert row["status"] == "failed" and [a["outcome"] for a in row["attempts"]] == ["error", "error"]
     assert row["retries"] == 1
-    assert results["failed"] == ["broken-AmphibianHuntEasy-v0-s0"]
+    assert results["failed"] == ["broken-AmphibianHuntEasy-v1-s0"]
     rep = cli("evaluate.py", "--sweep", str(tmp_path / "o"), "--out", str(tmp_path / "r"), "--agents", "servo")
     assert rep.returncode == 0, rep.stderr
     report = json.loads((tmp_path / "r" / "sweep_report.json").read_text())
     assert report["per_env"] == [] and report["failed"][0]["attempts"] == 2
-    assert "FAILED broken-AmphibianHuntEasy-v0-s0" in (tmp_path / "r" / "sweep_report.md").read_text()
+    assert "FAILED broken-AmphibianHuntEasy-v1-s0" in (tmp_path / "r" / "sweep_report.md").read_text()
 
 
 def test_the_headline_sweep_covers_ppo_and_sac_on_every_tier_with_five_seeds():
@@ -219,13 +219,13 @@ def test_sweep_flags_that_only_fit_one_run_are_refused(tmp_path):
 
 
 def test_trial_names_and_configs_follow_the_grid(tmp_path):
-    spec = {**TINY, "seeds": 3, "envs": ["AmphibianHuntEasy-v0", "AmphibianHuntHard-v0"],
+    spec = {**TINY, "seeds": 3, "envs": ["AmphibianHuntEasy-v1", "AmphibianHuntHard-v1"],
             "configurations": {"a": {"algo": "ppo", "params": {"learning_rate": 0.001}},
                                "b": {"algo": "sac", "timesteps": 777}}}
     sweep = load_sweep(write(tmp_path / "g.yaml", spec))
     assert len(sweep.trials) == 2 * 2 * 3
     names = [t.name for t in sweep.trials]
-    assert names[0] == "a-AmphibianHuntEasy-v0-s0" and names[-1] == "b-AmphibianHuntHard-v0-s2"
+    assert names[0] == "a-AmphibianHuntEasy-v1-s0" and names[-1] == "b-AmphibianHuntHard-v1-s2"
     a = next(t for t in sweep.trials if t.configuration == "a")
     assert a.cfg["hyperparams"]["learning_rate"] == 0.001 and a.cfg["timesteps"] == 3_000_000  # from ppo.yaml
     assert Path(a.cfg["config_file"]).is_absolute()  # workers may run from another directory
@@ -258,7 +258,7 @@ def test_a_save_killed_midway_leaves_no_checkpoint_zip(tmp_path, monkeypatch):
     from agents.rl import make_vec_env
     from agents.train_callbacks import save_checkpoint
 
-    venv = make_vec_env("AmphibianHuntEasy-v0", 2, 0, normalize=True)
+    venv = make_vec_env("AmphibianHuntEasy-v1", 2, 0, normalize=True)
     model = PPO("MlpPolicy", venv, n_steps=16, batch_size=32, device="cpu")
     path = save_checkpoint(model, tmp_path)
     assert path.name == "rl_model_0_steps.zip" and (tmp_path / "rl_model_vecnormalize_0_steps.pkl").is_file()
@@ -304,7 +304,7 @@ def test_a_sweep_runs_on_an_existing_ray_cluster_given_its_address(tmp_path):
         assert "Connected to Ray cluster" in out.stderr  # joined the head rather than starting a local Ray
         results = json.loads((tmp_path / "o" / "sweep_results.json").read_text())
         assert results["done"] == 1
-        assert (tmp_path / "o" / "trials" / "ppo-AmphibianHuntEasy-v0-s3" / "model.zip").is_file()
+        assert (tmp_path / "o" / "trials" / "ppo-AmphibianHuntEasy-v1-s3" / "model.zip").is_file()
     finally:
         head.terminate()
         head.wait(timeout=60)

@@ -11,7 +11,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.xdist_group("train_eval")  # one worker trains the shared tiny run once
-TINY = ["--env", "AmphibianHuntEasy-v0", "--n-envs", "4", "--checkpoint-every", "256", "--eval-every", "256",
+TINY = ["--env", "AmphibianHuntEasy-v1", "--n-envs", "4", "--checkpoint-every", "256", "--eval-every", "256",
         "--eval-episodes", "2", "--no-progress"]
 ALGO_ARGS = {"ppo": ["-p", "n_steps=64", "-p", "batch_size=128", "-p", "n_epochs=1"],
              "sac": ["-p", "learning_starts=64", "-p", "buffer_size=2000", "-p", "batch_size=64"]}
@@ -53,7 +53,7 @@ def test_tiny_training_writes_model_logs_checkpoints_and_config(algo, tmp_path, 
     import yaml
 
     cfg = yaml.safe_load((run / "config.yaml").read_text())
-    assert cfg["algo"] == algo and cfg["env"] == "AmphibianHuntEasy-v0" and cfg["hyperparams"]["n_envs"] == 4
+    assert cfg["algo"] == algo and cfg["env"] == "AmphibianHuntEasy-v1" and cfg["hyperparams"]["n_envs"] == 4
 
 
 def test_resume_continues_the_step_counter_and_the_logs(ppo_run, tmp_path):
@@ -106,7 +106,7 @@ def test_an_interrupted_run_saves_a_checkpoint_and_resumes(tmp_path):
 
 def test_evaluate_writes_the_report_and_is_deterministic(ppo_run, tmp_path):
     args = ["evaluate.py", "--agents", f"servo,random,ppo={ppo_run / 'model.zip'}", "--env",
-            "AmphibianHuntEasy-v0", "--episodes", "6", "--seed", "10000"]
+            "AmphibianHuntEasy-v1", "--episodes", "6", "--seed", "10000"]
     out = cli(*args, "--out", str(tmp_path / "a"), "--video")
     assert out.returncode == 0, out.stderr
     assert cli(*args, "--out", str(tmp_path / "b")).returncode == 0
@@ -146,7 +146,7 @@ def test_bad_input_is_one_line_and_exit_2(args, needle):
 
 def test_a_malformed_config_is_one_line_and_exit_2(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("AmphibianHunt-v0: [unclosed\n")
+    bad.write_text("AmphibianHunt-v1: [unclosed\n")
     out = cli("train.py", "--config", str(bad), timeout=120)
     assert out.returncode == 2 and "malformed config" in out.stderr and len(out.stderr.strip().splitlines()) == 1
     other = tmp_path / "other.yaml"
@@ -154,6 +154,6 @@ def test_a_malformed_config_is_one_line_and_exit_2(tmp_path):
     out = cli("train.py", "--config", str(other), timeout=120)
     assert out.returncode == 2 and "no mapping for env id" in out.stderr
     act = tmp_path / "act.yaml"
-    act.write_text("AmphibianHunt-v0: {n_envs: 2, n_timesteps: 10, policy_kwargs: {activation_fn: 'nn.Tanh()'}}\n")
+    act.write_text("AmphibianHunt-v1: {n_envs: 2, n_timesteps: 10, policy_kwargs: {activation_fn: 'nn.Tanh()'}}\n")
     out = cli("train.py", "--config", str(act), timeout=120)
     assert out.returncode == 2 and "activation_fn" in out.stderr

@@ -35,8 +35,8 @@ def test_nonfinite_states_are_rejected(model, value):
             fn(bad)
 
 
-@pytest.mark.parametrize("field,value", [("m1", 0.0), ("m2", -1.0), ("m1", np.nan), ("I2", -1e-9),
-                                         ("gravity", -9.81), ("body_volume", -1.0)])
+@pytest.mark.parametrize("field,value", [("m1", 0.0), ("m2", -1.0), ("m1", np.nan), ("tip_radius", -1e-9),
+                                         ("gravity", -9.81), ("body_radius", -1.0)])
 def test_bad_params_name_the_field(field, value):
     with pytest.raises(ValueError, match=f"CreatureParams.{field}"):
         CreatureParams(**{field: value})

@@ -1,5 +1,5 @@
 # mirrors envs/hunt/scenarios.py (a test keeps them equal)
-id: AmphibianHuntEasy-v0
+id: AmphibianHuntEasy-v1
 max_episode_steps: 500
 params:
   n_insects:

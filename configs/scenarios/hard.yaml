@@ -1,5 +1,5 @@
 # mirrors envs/hunt/scenarios.py (a test keeps them equal)
-id: AmphibianHuntHard-v0
+id: AmphibianHuntHard-v1
 max_episode_steps: 1500
 params:
   n_insects:
@@ -15,4 +15,4 @@ params:
   quantize: true
   creature:
     m2: 0.003
-    tip_drag_quadratic: 0.04
+    tip_radius: 0.0087

@@ -1,5 +1,5 @@
 # mirrors envs/hunt/scenarios.py (a test keeps them equal)
-id: AmphibianHunt-v0
+id: AmphibianHunt-v1
 max_episode_steps: 1000
 params:
   n_insects:

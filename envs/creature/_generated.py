@@ -5,12 +5,14 @@ envs/creature/table.py, through the Lagrange-Euler derivation in envs/creature/s
 1.14.0. tests/test_codegen.py fails when this file differs from a fresh regeneration.
 
 Coordinates q = (q1, q2, q3, q5, q6, q7, q8); parameters
-p = (m1, m2, I1, I2, a4, gravity). SI units.
+p = (m1, m2, I1, I2, a4, gravity, then the joint damping b_q of each coordinate). SI units.
 """
 
 import math
 
 import numba
+
+from .water import submerged_fraction, submerged_height
 
 N_DOF = 7
 N_MASSES = 2
@@ -315,11 +317,14 @@ def gravity(q, p, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def bias(q, qd, p, out):
-    """C(q, qd) qd + g(q), (n,)."""
+    """C(q, qd) qd + g(q) + B qd (joint damping from p), (n,)."""
     q5 = q[3]
     q6 = q[4]
     q7 = q[5]
     q8 = q[6]
+    q1d = qd[0]
+    q2d = qd[1]
+    q3d = qd[2]
     q5d = qd[3]
     q6d = qd[4]
     q7d = qd[5]
@@ -327,6 +332,13 @@ def bias(q, qd, p, out):
     m1 = p[0]
     m2 = p[1]
     gravity = p[5]
+    b_q1 = p[6]
+    b_q2 = p[7]
+    b_q3 = p[8]
+    b_q5 = p[9]
+    b_q6 = p[10]
+    b_q7 = p[11]
+    b_q8 = p[12]
     x0 = math.cos(q5)
     x1 = m2*q6d
     x2 = q5 + q7
@@ -364,22 +376,25 @@ def bias(q, qd, p, out):
     x34 = x1*x17
     x35 = q7d*x32
     x36 = q8*x7 + x35
-    out[0] = gravity*(m1 + m2) + q5d*x0*x1 + q5d*(m2*q6d*x0 - x7*(q6*x10 + x6) - x9) + q7d*(-x6*x7 - x9) + q8d*(q5d*x4 + q7d*x4)
-    out[1] = -q5d*x11 + q5d*(-x11 - x14 - x15*x7) + q7d*(-x13*x7 - x14) + q8d*(-q7d*x12 - x5*x7)
-    out[2] = 0
-    out[3] = q5d*x19 + q5d*(q8d*x23 + x19 - x30) + q7d*(m2*q8d*x21 - x27 - x30) + q8d*(q7d*x23 + x22) + x15*x20
-    out[4] = q5d*(-x18*x7 - x31) + q7d*(-x17*x7 - x31) + q8d*(-x25 - x29) + x10*x20
-    out[5] = q5d*x34 + q5d*(x27 + x33 + x34) + q7d*x33 + q8d*x36 + x13*x20
-    out[6] = gravity*x12 + q5d*x1*x24 + q5d*(m2*q6d*x24 - x22 - x35) - q7d*x36
+    out[0] = b_q1*q1d + gravity*(m1 + m2) + q5d*x0*x1 + q5d*(m2*q6d*x0 - x7*(q6*x10 + x6) - x9) + q7d*(-x6*x7 - x9) + q8d*(q5d*x4 + q7d*x4)
+    out[1] = b_q2*q2d - q5d*x11 + q5d*(-x11 - x14 - x15*x7) + q7d*(-x13*x7 - x14) + q8d*(-q7d*x12 - x5*x7)
+    out[2] = b_q3*q3d
+    out[3] = b_q5*q5d + q5d*x19 + q5d*(q8d*x23 + x19 - x30) + q7d*(m2*q8d*x21 - x27 - x30) + q8d*(q7d*x23 + x22) + x15*x20
+    out[4] = b_q6*q6d + q5d*(-x18*x7 - x31) + q7d*(-x17*x7 - x31) + q8d*(-x25 - x29) + x10*x20
+    out[5] = b_q7*q7d + q5d*x34 + q5d*(x27 + x33 + x34) + q7d*x33 + q8d*x36 + x13*x20
+    out[6] = b_q8*q8d + gravity*x12 + q5d*x1*x24 + q5d*(m2*q6d*x24 - x22 - x35) - q7d*x36
 
 
 @numba.njit(cache=True, error_model="numpy")
 def forward_dynamics(q, qd, tau, p, arm, out):
-    """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite."""
+    """qdd = D^-1 (tau - C qd - g - B qd) with D += diag(arm); False if D is not positive definite."""
     q5 = q[3]
     q6 = q[4]
     q7 = q[5]
     q8 = q[6]
+    q1d = qd[0]
+    q2d = qd[1]
+    q3d = qd[2]
     q5d = qd[3]
     q6d = qd[4]
     q7d = qd[5]
@@ -388,6 +403,13 @@ def forward_dynamics(q, qd, tau, p, arm, out):
     m2 = p[1]
     I2 = p[3]
     gravity = p[5]
+    b_q1 = p[6]
+    b_q2 = p[7]
+    b_q3 = p[8]
+    b_q5 = p[9]
+    b_q6 = p[10]
+    b_q7 = p[11]
+    b_q8 = p[12]
     x0 = m1 + m2
     x1 = math.cos(q5)
     x2 = q5 + q7
@@ -450,13 +472,13 @@ def forward_dynamics(q, qd, tau, p, arm, out):
     d4_6 = x16
     d5_5 = x19
     d6_6 = m2
-    h0 = gravity*x0 + q5d*q6d*x12 + q5d*(m2*q6d*x1 - q5d*x11 - x24) + q7d*(-q5d*x13 - x24) + q8d*(q5d*x14 + q7d*x14)
-    h1 = -q5d*x25 + q5d*(-q5d*x5 - x25 - x26) + q7d*(-q5d*x8 - x26) + q8d*(-q5d*x10 - q7d*x10)
-    h2 = 0
-    h3 = gravity*x5 + q5d*x28 + q5d*(q8d*x30 + x28 - x34) + q7d*(m2*q8d*x29 - x33 - x34) + q8d*(q7d*x30 + x31)
-    h4 = gravity*x7 + q5d*(-q5d*x27 - x37) + q7d*(-x36 - x37) + q8d*(-q7d*x21 - x35)
-    h5 = gravity*x8 + q5d*(q6d*x17 + x33 + x39) + q6d*x36 + q7d*x39 + q8d*x41
-    h6 = gravity*x10 + q5d*(m2*q6d*x20 - x31 - x40) + q6d*x35 - q7d*x41
+    h0 = b_q1*q1d + gravity*x0 + q5d*q6d*x12 + q5d*(m2*q6d*x1 - q5d*x11 - x24) + q7d*(-q5d*x13 - x24) + q8d*(q5d*x14 + q7d*x14)
+    h1 = b_q2*q2d - q5d*x25 + q5d*(-q5d*x5 - x25 - x26) + q7d*(-q5d*x8 - x26) + q8d*(-q5d*x10 - q7d*x10)
+    h2 = b_q3*q3d
+    h3 = b_q5*q5d + gravity*x5 + q5d*x28 + q5d*(q8d*x30 + x28 - x34) + q7d*(m2*q8d*x29 - x33 - x34) + q8d*(q7d*x30 + x31)
+    h4 = b_q6*q6d + gravity*x7 + q5d*(-q5d*x27 - x37) + q7d*(-x36 - x37) + q8d*(-q7d*x21 - x35)
+    h5 = b_q7*q7d + gravity*x8 + q5d*(q6d*x17 + x33 + x39) + q6d*x36 + q7d*x39 + q8d*x41
+    h6 = b_q8*q8d + gravity*x10 + q5d*(m2*q6d*x20 - x31 - x40) + q6d*x35 - q7d*x41
     d0_0 += arm[0]
     d1_1 += arm[1]
     d2_2 += arm[2]
@@ -532,11 +554,14 @@ def forward_dynamics(q, qd, tau, p, arm, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def forward_dynamics_locked(q, qd, tau, p, arm, lock, out):
-    """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite. Coordinates with lock[i] get qdd_i = 0."""
+    """qdd = D^-1 (tau - C qd - g - B qd) with D += diag(arm); False if D is not positive definite. Coordinates with lock[i] get qdd_i = 0."""
     q5 = q[3]
     q6 = q[4]
     q7 = q[5]
     q8 = q[6]
+    q1d = qd[0]
+    q2d = qd[1]
+    q3d = qd[2]
     q5d = qd[3]
     q6d = qd[4]
     q7d = qd[5]
@@ -545,6 +570,13 @@ def forward_dynamics_locked(q, qd, tau, p, arm, lock, out):
     m2 = p[1]
     I2 = p[3]
     gravity = p[5]
+    b_q1 = p[6]
+    b_q2 = p[7]
+    b_q3 = p[8]
+    b_q5 = p[9]
+    b_q6 = p[10]
+    b_q7 = p[11]
+    b_q8 = p[12]
     x0 = m1 + m2
     x1 = math.cos(q5)
     x2 = q5 + q7
@@ -607,13 +639,13 @@ def forward_dynamics_locked(q, qd, tau, p, arm, lock, out):
     d4_6 = x16
     d5_5 = x19
     d6_6 = m2
-    h0 = gravity*x0 + q5d*q6d*x12 + q5d*(m2*q6d*x1 - q5d*x11 - x24) + q7d*(-q5d*x13 - x24) + q8d*(q5d*x14 + q7d*x14)
-    h1 = -q5d*x25 + q5d*(-q5d*x5 - x25 - x26) + q7d*(-q5d*x8 - x26) + q8d*(-q5d*x10 - q7d*x10)
-    h2 = 0
-    h3 = gravity*x5 + q5d*x28 + q5d*(q8d*x30 + x28 - x34) + q7d*(m2*q8d*x29 - x33 - x34) + q8d*(q7d*x30 + x31)
-    h4 = gravity*x7 + q5d*(-q5d*x27 - x37) + q7d*(-x36 - x37) + q8d*(-q7d*x21 - x35)
-    h5 = gravity*x8 + q5d*(q6d*x17 + x33 + x39) + q6d*x36 + q7d*x39 + q8d*x41
-    h6 = gravity*x10 + q5d*(m2*q6d*x20 - x31 - x40) + q6d*x35 - q7d*x41
+    h0 = b_q1*q1d + gravity*x0 + q5d*q6d*x12 + q5d*(m2*q6d*x1 - q5d*x11 - x24) + q7d*(-q5d*x13 - x24) + q8d*(q5d*x14 + q7d*x14)
+    h1 = b_q2*q2d - q5d*x25 + q5d*(-q5d*x5 - x25 - x26) + q7d*(-q5d*x8 - x26) + q8d*(-q5d*x10 - q7d*x10)
+    h2 = b_q3*q3d
+    h3 = b_q5*q5d + gravity*x5 + q5d*x28 + q5d*(q8d*x30 + x28 - x34) + q7d*(m2*q8d*x29 - x33 - x34) + q8d*(q7d*x30 + x31)
+    h4 = b_q6*q6d + gravity*x7 + q5d*(-q5d*x27 - x37) + q7d*(-x36 - x37) + q8d*(-q7d*x21 - x35)
+    h5 = b_q7*q7d + gravity*x8 + q5d*(q6d*x17 + x33 + x39) + q6d*x36 + q7d*x39 + q8d*x41
+    h6 = b_q8*q8d + gravity*x10 + q5d*(m2*q6d*x20 - x31 - x40) + q6d*x35 - q7d*x41
     d0_0 += arm[0]
     d1_1 += arm[1]
     d2_2 += arm[2]
@@ -736,7 +768,8 @@ def forward_dynamics_locked(q, qd, tau, p, arm, lock, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def forward_dynamics_wet(q, qd, tau, p, arm, w, out):
-    """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite. Buoyancy and drag included."""
+    """qdd = D^-1 (tau - C qd - g - B qd) with D += diag(arm); False if D is not positive definite. Buoyancy and drag included."""
+    q1 = q[0]
     q5 = q[3]
     q6 = q[4]
     q7 = q[5]
@@ -751,13 +784,23 @@ def forward_dynamics_wet(q, qd, tau, p, arm, w, out):
     m1 = p[0]
     m2 = p[1]
     I2 = p[3]
+    a4 = p[4]
     gravity = p[5]
+    b_q1 = p[6]
+    b_q2 = p[7]
+    b_q3 = p[8]
+    b_q5 = p[9]
+    b_q6 = p[10]
+    b_q7 = p[11]
+    b_q8 = p[12]
     w0_0 = w[0, 0]
     w1_0 = w[1, 0]
     w2_0 = w[2, 0]
+    w3_0 = w[3, 0]
     w0_1 = w[0, 1]
     w1_1 = w[1, 1]
     w2_1 = w[2, 1]
+    w3_1 = w[3, 1]
     x0 = m1 + m2
     x1 = math.cos(q5)
     x2 = q6*x1
@@ -784,38 +827,41 @@ def forward_dynamics_wet(q, qd, tau, p, arm, w, out):
     x23 = m2*x22
     x24 = q8*x23
     x25 = -x24
-    x26 = q3d**2
-    x27 = -w1_0 - w2_0*math.sqrt(q1d**2 + q2d**2 + x26)
-    x28 = -m2*q8d*x4 + q7d*x15
-    x29 = x1*x22 + x17*x7
-    x30 = -x1*x17 + x22*x7
-    x31 = -q8*x30
-    x32 = x2 + x31
-    x33 = q1d + q5d*x32 + q6d*x7 + q7d*x31 + q8d*x29
-    x34 = q8*x29
-    x35 = x12 + x34
-    x36 = -q2d + q5d*x35 - q6d*x1 + q7d*x34 + q8d*x30
-    x37 = -w1_1 - w2_1*math.sqrt(x26 + x33**2 + x36**2)
-    x38 = x33*x37
-    x39 = q6d*x8
-    x40 = q7d*x9 + q8d*x11
-    x41 = x36*x37
-    x42 = m2*(q6 + q8*x17)
-    x43 = q6d*x42
-    x44 = q6*x17 + q8
-    x45 = m2*x44
-    x46 = q5d*x45
-    x47 = q6*x24
-    x48 = q5d*x47
-    x49 = q7d*x47
-    x50 = w0_1 + x38
-    x51 = q5d*x23
-    x52 = q5d*x19
-    x53 = q7d*x19 + q8d*x23
-    x54 = m2*q8
-    x55 = q8d*x54
-    x56 = q7d*x54
-    x57 = q5d*x54 + x56
+    x26 = -m2*q8d*x4 + q7d*x15
+    x27 = submerged_fraction(q1, w3_0)
+    x28 = q3d**2
+    x29 = -w1_0 - w2_0*math.sqrt(q1d**2 + q2d**2 + x28)
+    x30 = x1*x22 + x17*x7
+    x31 = q8*x30
+    x32 = x12 + x31
+    x33 = submerged_fraction(a4 + q1 + x32, w3_1)
+    x34 = -x1*x17 + x22*x7
+    x35 = -q8*x34
+    x36 = x2 + x35
+    x37 = q1d + q5d*x36 + q6d*x7 + q7d*x35 + q8d*x30
+    x38 = -q2d + q5d*x32 - q6d*x1 + q7d*x31 + q8d*x34
+    x39 = -w1_1 - w2_1*math.sqrt(x28 + x37**2 + x38**2)
+    x40 = x33*(w0_1 + x37*x39)
+    x41 = q6d*x8
+    x42 = x27*x29
+    x43 = q7d*x9 + q8d*x11
+    x44 = x33*x39
+    x45 = x38*x44
+    x46 = m2*(q6 + q8*x17)
+    x47 = q6d*x46
+    x48 = q6*x17 + q8
+    x49 = m2*x48
+    x50 = q5d*x49
+    x51 = q6*x24
+    x52 = q5d*x51
+    x53 = q7d*x51
+    x54 = q5d*x23
+    x55 = q5d*x19
+    x56 = q7d*x19 + q8d*x23
+    x57 = m2*q8
+    x58 = q8d*x57
+    x59 = q7d*x57
+    x60 = q5d*x57 + x59
     d0_0 = x0
     d0_3 = x6
     d0_4 = x8
@@ -836,13 +882,13 @@ def forward_dynamics_wet(q, qd, tau, p, arm, w, out):
     d4_6 = x18
     d5_5 = x21
     d6_6 = m2
-    h0 = gravity*x0 - q1d*x27 + q5d*q6d*x14 + q5d*(m2*q6d*x1 - q5d*x13 - x28) + q7d*(-q5d*x15 - x28) + q8d*(q5d*x16 + q7d*x16) - w0_0 - w0_1 - x38
-    h1 = -q2d*x27 - q5d*x39 + q5d*(-q5d*x6 - x39 - x40) + q7d*(-q5d*x9 - x40) + q8d*(-q5d*x11 - q7d*x11) + x41
-    h2 = -q3d*x27 - q3d*x37
-    h3 = gravity*x6 + q5d*x43 + q5d*(q8d*x45 + x43 - x49) + q7d*(m2*q8d*x44 - x48 - x49) + q8d*(q7d*x45 + x46) - x32*x50 - x35*x41
-    h4 = gravity*x8 + q5d*(-q5d*x42 - x53) + q7d*(-x52 - x53) + q8d*(-q7d*x23 - x51) + x1*x41 - x50*x7
-    h5 = gravity*x9 + q5d*(q6d*x19 + x48 + x55) + q6d*x52 + q7d*x55 + q8d*x57 - x31*x50 - x34*x41
-    h6 = gravity*x11 + q5d*(m2*q6d*x22 - x46 - x56) + q6d*x51 - q7d*x57 - x29*x50 - x30*x41
+    h0 = b_q1*q1d + gravity*x0 + q5d*q6d*x14 + q5d*(m2*q6d*x1 - q5d*x13 - x26) + q7d*(-q5d*x15 - x26) + q8d*(q5d*x16 + q7d*x16) - x27*(q1d*x29 + w0_0) - x40
+    h1 = b_q2*q2d - q2d*x42 - q5d*x41 + q5d*(-q5d*x6 - x41 - x43) + q7d*(-q5d*x9 - x43) + q8d*(-q5d*x11 - q7d*x11) + x45
+    h2 = b_q3*q3d - q3d*x42 - q3d*x44
+    h3 = b_q5*q5d + gravity*x6 + q5d*x47 + q5d*(q8d*x49 + x47 - x53) + q7d*(m2*q8d*x48 - x52 - x53) + q8d*(q7d*x49 + x50) - x32*x45 - x36*x40
+    h4 = b_q6*q6d + gravity*x8 + q5d*(-q5d*x46 - x56) + q7d*(-x55 - x56) + q8d*(-q7d*x23 - x54) + x1*x45 - x40*x7
+    h5 = b_q7*q7d + gravity*x9 + q5d*(q6d*x19 + x52 + x58) + q6d*x55 + q7d*x58 + q8d*x60 - x31*x45 - x35*x40
+    h6 = b_q8*q8d + gravity*x11 + q5d*(m2*q6d*x22 - x50 - x59) + q6d*x54 - q7d*x60 - x30*x40 - x34*x45
     d0_0 += arm[0]
     d1_1 += arm[1]
     d2_2 += arm[2]
@@ -918,7 +964,8 @@ def forward_dynamics_wet(q, qd, tau, p, arm, w, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def forward_dynamics_wet_locked(q, qd, tau, p, arm, w, lock, out):
-    """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite. Buoyancy and drag included. Coordinates with lock[i] get qdd_i = 0."""
+    """qdd = D^-1 (tau - C qd - g - B qd) with D += diag(arm); False if D is not positive definite. Buoyancy and drag included. Coordinates with lock[i] get qdd_i = 0."""
+    q1 = q[0]
     q5 = q[3]
     q6 = q[4]
     q7 = q[5]
@@ -933,13 +980,23 @@ def forward_dynamics_wet_locked(q, qd, tau, p, arm, w, lock, out):
     m1 = p[0]
     m2 = p[1]
     I2 = p[3]
+    a4 = p[4]
     gravity = p[5]
+    b_q1 = p[6]
+    b_q2 = p[7]
+    b_q3 = p[8]
+    b_q5 = p[9]
+    b_q6 = p[10]
+    b_q7 = p[11]
+    b_q8 = p[12]
     w0_0 = w[0, 0]
     w1_0 = w[1, 0]
     w2_0 = w[2, 0]
+    w3_0 = w[3, 0]
     w0_1 = w[0, 1]
     w1_1 = w[1, 1]
     w2_1 = w[2, 1]
+    w3_1 = w[3, 1]
     x0 = m1 + m2
     x1 = math.cos(q5)
     x2 = q6*x1
@@ -966,38 +1023,41 @@ def forward_dynamics_wet_locked(q, qd, tau, p, arm, w, lock, out):
     x23 = m2*x22
     x24 = q8*x23
     x25 = -x24
-    x26 = q3d**2
-    x27 = -w1_0 - w2_0*math.sqrt(q1d**2 + q2d**2 + x26)
-    x28 = -m2*q8d*x4 + q7d*x15
-    x29 = x1*x22 + x17*x7
-    x30 = -x1*x17 + x22*x7
-    x31 = -q8*x30
-    x32 = x2 + x31
-    x33 = q1d + q5d*x32 + q6d*x7 + q7d*x31 + q8d*x29
-    x34 = q8*x29
-    x35 = x12 + x34
-    x36 = -q2d + q5d*x35 - q6d*x1 + q7d*x34 + q8d*x30
-    x37 = -w1_1 - w2_1*math.sqrt(x26 + x33**2 + x36**2)
-    x38 = x33*x37
-    x39 = q6d*x8
-    x40 = q7d*x9 + q8d*x11
-    x41 = x36*x37
-    x42 = m2*(q6 + q8*x17)
-    x43 = q6d*x42
-    x44 = q6*x17 + q8
-    x45 = m2*x44
-    x46 = q5d*x45
-    x47 = q6*x24
-    x48 = q5d*x47
-    x49 = q7d*x47
-    x50 = w0_1 + x38
-    x51 = q5d*x23
-    x52 = q5d*x19
-    x53 = q7d*x19 + q8d*x23
-    x54 = m2*q8
-    x55 = q8d*x54
-    x56 = q7d*x54
-    x57 = q5d*x54 + x56
+    x26 = -m2*q8d*x4 + q7d*x15
+    x27 = submerged_fraction(q1, w3_0)
+    x28 = q3d**2
+    x29 = -w1_0 - w2_0*math.sqrt(q1d**2 + q2d**2 + x28)
+    x30 = x1*x22 + x17*x7
+    x31 = q8*x30
+    x32 = x12 + x31
+    x33 = submerged_fraction(a4 + q1 + x32, w3_1)
+    x34 = -x1*x17 + x22*x7
+    x35 = -q8*x34
+    x36 = x2 + x35
+    x37 = q1d + q5d*x36 + q6d*x7 + q7d*x35 + q8d*x30
+    x38 = -q2d + q5d*x32 - q6d*x1 + q7d*x31 + q8d*x34
+    x39 = -w1_1 - w2_1*math.sqrt(x28 + x37**2 + x38**2)
+    x40 = x33*(w0_1 + x37*x39)
+    x41 = q6d*x8
+    x42 = x27*x29
+    x43 = q7d*x9 + q8d*x11
+    x44 = x33*x39
+    x45 = x38*x44
+    x46 = m2*(q6 + q8*x17)
+    x47 = q6d*x46
+    x48 = q6*x17 + q8
+    x49 = m2*x48
+    x50 = q5d*x49
+    x51 = q6*x24
+    x52 = q5d*x51
+    x53 = q7d*x51
+    x54 = q5d*x23
+    x55 = q5d*x19
+    x56 = q7d*x19 + q8d*x23
+    x57 = m2*q8
+    x58 = q8d*x57
+    x59 = q7d*x57
+    x60 = q5d*x57 + x59
     d0_0 = x0
     d0_3 = x6
     d0_4 = x8
@@ -1018,13 +1078,13 @@ def forward_dynamics_wet_locked(q, qd, tau, p, arm, w, lock, out):
     d4_6 = x18
     d5_5 = x21
     d6_6 = m2
-    h0 = gravity*x0 - q1d*x27 + q5d*q6d*x14 + q5d*(m2*q6d*x1 - q5d*x13 - x28) + q7d*(-q5d*x15 - x28) + q8d*(q5d*x16 + q7d*x16) - w0_0 - w0_1 - x38
-    h1 = -q2d*x27 - q5d*x39 + q5d*(-q5d*x6 - x39 - x40) + q7d*(-q5d*x9 - x40) + q8d*(-q5d*x11 - q7d*x11) + x41
-    h2 = -q3d*x27 - q3d*x37
-    h3 = gravity*x6 + q5d*x43 + q5d*(q8d*x45 + x43 - x49) + q7d*(m2*q8d*x44 - x48 - x49) + q8d*(q7d*x45 + x46) - x32*x50 - x35*x41
-    h4 = gravity*x8 + q5d*(-q5d*x42 - x53) + q7d*(-x52 - x53) + q8d*(-q7d*x23 - x51) + x1*x41 - x50*x7
-    h5 = gravity*x9 + q5d*(q6d*x19 + x48 + x55) + q6d*x52 + q7d*x55 + q8d*x57 - x31*x50 - x34*x41
-    h6 = gravity*x11 + q5d*(m2*q6d*x22 - x46 - x56) + q6d*x51 - q7d*x57 - x29*x50 - x30*x41
+    h0 = b_q1*q1d + gravity*x0 + q5d*q6d*x14 + q5d*(m2*q6d*x1 - q5d*x13 - x26) + q7d*(-q5d*x15 - x26) + q8d*(q5d*x16 + q7d*x16) - x27*(q1d*x29 + w0_0) - x40
+    h1 = b_q2*q2d - q2d*x42 - q5d*x41 + q5d*(-q5d*x6 - x41 - x43) + q7d*(-q5d*x9 - x43) + q8d*(-q5d*x11 - q7d*x11) + x45
+    h2 = b_q3*q3d - q3d*x42 - q3d*x44
+    h3 = b_q5*q5d + gravity*x6 + q5d*x47 + q5d*(q8d*x49 + x47 - x53) + q7d*(m2*q8d*x48 - x52 - x53) + q8d*(q7d*x49 + x50) - x32*x45 - x36*x40
+    h4 = b_q6*q6d + gravity*x8 + q5d*(-q5d*x46 - x56) + q7d*(-x55 - x56) + q8d*(-q7d*x23 - x54) + x1*x45 - x40*x7
+    h5 = b_q7*q7d + gravity*x9 + q5d*(q6d*x19 + x52 + x58) + q6d*x55 + q7d*x58 + q8d*x60 - x31*x45 - x35*x40
+    h6 = b_q8*q8d + gravity*x11 + q5d*(m2*q6d*x22 - x50 - x59) + q6d*x54 - q7d*x60 - x30*x40 - x34*x45
     d0_0 += arm[0]
     d1_1 += arm[1]
     d2_2 += arm[2]
@@ -1166,7 +1226,9 @@ def energy(q, qd, p, arm, w):
     a4 = p[4]
     gravity = p[5]
     w0_0 = w[0, 0]
+    w3_0 = w[3, 0]
     w0_1 = w[0, 1]
+    w3_1 = w[3, 1]
     arm0 = arm[0]
     arm1 = arm[1]
     arm2 = arm[2]
@@ -1204,7 +1266,7 @@ def energy(q, qd, p, arm, w):
     x27 = x13*x3
     x28 = q8*x26
     x29 = x14*x6
-    return (1/2)*arm0*q1d**2 + (1/2)*arm1*q2d**2 + arm2*x0 + (1/2)*arm3*q5d**2 + (1/2)*arm4*q6d**2 + (1/2)*arm5*q7d**2 + (1/2)*arm6*q8d**2 + (1/2)*q1d*(q1d*x1 + x13*x4 + x16*x17 + x18*x5 + x2*x9) + (1/2)*q2d*(q2d*x1 + x11*x2 + x14*x4 - x16*x19 - x21*x5) + (1/2)*q5d*(q5d*(m2*q6**2 + x23 + 2*x24) + q7d*x25 + x10*x18 - x12*x21 + x2*x7 + x22) + (1/2)*q6d*(x10*x13 + x12*x14 - x15*x16 - x15*x5 + x2*x3 + x4) + (1/2)*q7d*(q5d*x25 + q7d*x23 + x10*x17 - x12*x19 + x22) + (1/2)*q8d*(x10*x9 + x11*x12 + x2 + x3*x4 + x5*x7) + x0*x1, a4*x26 + gravity*m1*q1 - q1*w0_0 + q1*x26 - w0_1*(a4 + q1 + q8*(x27 + x29) + x20) + x20*x26 + x27*x28 + x28*x29
+    return (1/2)*arm0*q1d**2 + (1/2)*arm1*q2d**2 + arm2*x0 + (1/2)*arm3*q5d**2 + (1/2)*arm4*q6d**2 + (1/2)*arm5*q7d**2 + (1/2)*arm6*q8d**2 + (1/2)*q1d*(q1d*x1 + x13*x4 + x16*x17 + x18*x5 + x2*x9) + (1/2)*q2d*(q2d*x1 + x11*x2 + x14*x4 - x16*x19 - x21*x5) + (1/2)*q5d*(q5d*(m2*q6**2 + x23 + 2*x24) + q7d*x25 + x10*x18 - x12*x21 + x2*x7 + x22) + (1/2)*q6d*(x10*x13 + x12*x14 - x15*x16 - x15*x5 + x2*x3 + x4) + (1/2)*q7d*(q5d*x25 + q7d*x23 + x10*x17 - x12*x19 + x22) + (1/2)*q8d*(x10*x9 + x11*x12 + x2 + x3*x4 + x5*x7) + x0*x1, a4*x26 + gravity*m1*q1 + q1*x26 - w0_0*submerged_height(q1, w3_0) - w0_1*submerged_height(a4 + q1 + q8*(x27 + x29) + x20, w3_1) + x20*x26 + x27*x28 + x28*x29
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -23,9 +23,15 @@ from .table import CREATURE_DH
 GENERATED = Path(__file__).with_name("_generated.py")
 
 
+# the water's surface crossing: numba functions of envs/creature/water.py, called by the generated code
+SUBMERGED_FRACTION = sp.Function("submerged_fraction")
+SUBMERGED_HEIGHT = sp.Function("submerged_height")
+
+
 class _Printer(PythonCodePrinter):
     def __init__(self) -> None:
-        super().__init__({"fully_qualified_modules": True, "standard": "python3"})
+        super().__init__({"fully_qualified_modules": True, "standard": "python3", "user_functions": {
+            "submerged_fraction": "submerged_fraction", "submerged_height": "submerged_height"}})
 
 
 def _kernel(
@@ -65,24 +71,41 @@ def _kernel(
     return "\n".join(lines) + "\n"
 
 
-def _water_symbols(sym: SymbolicDynamics) -> tuple[list[tuple[sp.Symbol, sp.Symbol, sp.Symbol]], dict]:
-    """Per mass point: buoyancy force, linear and quadratic drag symbols, read from w (3, n_masses)."""
+def _water_symbols(sym: SymbolicDynamics) -> tuple[list[tuple[sp.Symbol, ...]], dict]:
+    """Per mass point: buoyancy force, linear and quadratic drag and sphere radius symbols, read from
+    w (4, n_masses)."""
     syms, inputs = [], {}
     for b in range(len(sym.mass_positions)):
-        trio = tuple(sp.Symbol(f"w{r}_{b}", real=True) for r in range(3))
-        syms.append(trio)
-        inputs.update({t: f"w[{r}, {b}]" for r, t in enumerate(trio)})
+        row = tuple(sp.Symbol(f"w{r}_{b}", real=True) for r in range(4))
+        syms.append(row)
+        inputs.update({t: f"w[{r}, {b}]" for r, t in enumerate(row)})
     return syms, inputs
 
 
+def _damping(sym: SymbolicDynamics) -> tuple[sp.Matrix, dict]:
+    """Joint damping B qd (the muscles' force-velocity slope, one coefficient per coordinate), read from p
+    after the table's parameters: p[len(parameters) + i]."""
+    b = [sp.Symbol(f"b_{s.name}", real=True) for s in sym.q]
+    inputs = {s: f"p[{len(sym.params) + i}]" for i, s in enumerate(b)}
+    return sp.Matrix([bi * v for bi, v in zip(b, sym.qd, strict=True)]), inputs
+
+
+def bias_expr(sym: SymbolicDynamics) -> tuple[sp.Matrix, dict]:
+    """h = C(q, qd) qd + g(q) + B qd: what the actuators must supply beyond D qdd."""
+    damping, inputs = _damping(sym)
+    return sym.C * sp.Matrix(sym.qd) + sym.g + damping, inputs
+
+
 def water_force_expr(sym: SymbolicDynamics) -> sp.Matrix:
-    """Generalized buoyancy + drag force: sum_b J_b^T (buoy_b e_z - (lin_b + quad_b |v_b|) v_b)."""
+    """Generalized buoyancy + drag force: sum_b J_b^T f_b (buoy_b e_z - (lin_b + quad_b |v_b|) v_b), with f_b
+    the submerged fraction of mass point b's sphere at its height z_b."""
     qd = sp.Matrix(sym.qd)
     total = sp.zeros(len(sym.q), 1)
-    for J, (wb, wl, wq) in zip(sym.mass_jacobians, _water_symbols(sym)[0], strict=True):
+    for J, pos, (wb, wl, wq, wr) in zip(sym.mass_jacobians, sym.mass_positions, _water_symbols(sym)[0],
+                                        strict=True):
         v = J * qd
         speed = sp.sqrt(sum(c**2 for c in v))
-        F = -(wl + wq * speed) * v + sp.Matrix([0, 0, wb])
+        F = SUBMERGED_FRACTION(pos[2], wr) * (-(wl + wq * speed) * v + sp.Matrix([0, 0, wb]))
         total += J.T * F
     return total
 
@@ -97,11 +120,10 @@ def _forward_dynamics_kernel(sym: SymbolicDynamics, locked: bool = False, wet: b
     ``wet`` adds buoyancy and drag (parameters w (3, n_masses)) into the same common subexpressions.
     """
     n = len(sym.q)
-    bias = sym.C * sp.Matrix(sym.qd) + sym.g
-    inputs = {}
+    bias, inputs = bias_expr(sym)
     if wet:
         bias = bias - water_force_expr(sym)
-        inputs = _water_symbols(sym)[1]
+        inputs = {**inputs, **_water_symbols(sym)[1]}
     nz = {(i, j) for i in range(n) for j in range(n) if sym.D[i, j] != 0}
     upper = [(i, j) for i in range(n) for j in range(i, n) if (i, j) in nz]
     outputs = [(f"d{i}_{j}", sym.D[i, j]) for i, j in upper] + [(f"h{i}", bias[i]) for i in range(n)]
@@ -114,7 +136,7 @@ def _forward_dynamics_kernel(sym: SymbolicDynamics, locked: bool = False, wet: b
     lines = [
         "@numba.njit(cache=True, error_model=\"numpy\")",
         f"def {name}({args}):",
-        f'    """qdd = D^-1 (tau - C qd - g) with D += diag(arm); False if D is not positive definite.{extra}"""',
+        f'    """qdd = D^-1 (tau - C qd - g - B qd) with D += diag(arm); False if D is not positive definite.{extra}"""',
         *body,
     ]
     for i in range(n):
@@ -153,15 +175,15 @@ def _forward_dynamics_kernel(sym: SymbolicDynamics, locked: bool = False, wet: b
 
 
 def _energy_kernel(sym: SymbolicDynamics) -> str:
-    """Kinetic (1/2 qd^T (D + diag(arm)) qd) and potential (gravity + buoyancy, -buoy_b z_b) energy, J."""
+    """Kinetic (1/2 qd^T (D + diag(arm)) qd) and potential (gravity + buoyancy, -buoy_b G(z_b)) energy, J."""
     n = len(sym.q)
     qd = sp.Matrix(sym.qd)
     arm = [sp.Symbol(f"arm{i}", real=True) for i in range(n)]
     kinetic = sp.Rational(1, 2) * ((qd.T * sym.D * qd)[0, 0] + sum(a * v**2 for a, v in zip(arm, sym.qd,
                                                                                         strict=True)))
     water_syms, inputs = _water_symbols(sym)
-    potential = sym.potential - sum(wb * pos[2] for (wb, _, _), pos in zip(water_syms, sym.mass_positions,
-                                                                           strict=True))
+    potential = sym.potential - sum(wb * SUBMERGED_HEIGHT(pos[2], wr)
+                                    for (wb, _, _, wr), pos in zip(water_syms, sym.mass_positions, strict=True))
     inputs.update({a: f"arm[{i}]" for i, a in enumerate(arm)})
     return _kernel("energy", "q, qd, p, arm, w", "(kinetic, potential) energy, J; buoyancy's potential via w.",
                    [("", kinetic), ("", potential)], sym, scalar=True, inputs=inputs)
@@ -179,7 +201,7 @@ def generate(table: DHTable = CREATURE_DH) -> str:
     """Source text of the generated module for ``table``."""
     sym = derive(table)
     n = len(sym.q)
-    bias = sym.C * sp.Matrix(sym.qd) + sym.g
+    bias, damping_inputs = bias_expr(sym)
     masses: list[tuple[str, sp.Expr]] = []
     jac: list[tuple[str, sp.Expr]] = []
     for b, (pos, J) in enumerate(zip(sym.mass_positions, sym.mass_jacobians, strict=True)):
@@ -192,12 +214,14 @@ envs/creature/table.py, through the Lagrange-Euler derivation in envs/creature/s
 {sp.__version__}. tests/test_codegen.py fails when this file differs from a fresh regeneration.
 
 Coordinates q = ({", ".join(s.name for s in sym.q)}); parameters
-p = ({", ".join(sym.params)}). SI units.
+p = ({", ".join(sym.params)}, then the joint damping b_q of each coordinate). SI units.
 """
 
 import math
 
 import numba
+
+from .water import submerged_fraction, submerged_height
 
 N_DOF = {n}
 N_MASSES = {len(sym.mass_positions)}
@@ -215,7 +239,8 @@ COORDINATES = {tuple(s.name for s in sym.q)!r}
                 _matrix_outputs(sym.C), sym),
         _kernel("gravity", "q, p, out", "Gravity load g(q) = dP/dq, (n,).",
                 _vector_outputs(sym.g), sym),
-        _kernel("bias", "q, qd, p, out", "C(q, qd) qd + g(q), (n,).", _vector_outputs(bias), sym),
+        _kernel("bias", "q, qd, p, out", "C(q, qd) qd + g(q) + B qd (joint damping from p), (n,).",
+                _vector_outputs(bias), sym, inputs=damping_inputs),
         _forward_dynamics_kernel(sym),
         _forward_dynamics_kernel(sym, locked=True),
         _forward_dynamics_kernel(sym, wet=True),

@@ -1,4 +1,4 @@
-"""Batched numba kernels: forward dynamics, water forces, energy and the fixed-step integrator.
+"""Batched numba kernels: forward dynamics, water forces, energy and the integrator.
 
 Pure functions of (state, parameters): the single env and a batch of 4096 run the same code path. Every
 batch kernel takes states as (B, n) float64 arrays and returns a status code instead of raising, because
@@ -14,10 +14,13 @@ import numba
 import numpy as np
 
 from . import _generated as gen
+from .water import submerged_fraction, submerged_height
 
 N = gen.N_DOF
 NM = gen.N_MASSES
-OK, NONFINITE, SINGULAR = 0, 1, 2
+W_ROWS = 4  # rows of the water array w: buoyancy, linear drag, quadratic drag, sphere radius
+OK, NONFINITE, SINGULAR, STALLED = 0, 1, 2, 3
+MAX_STEPS = 100_000  # integrator steps per call before it reports STALLED (never met in the tests)
 _PD_RTOL = 1e-12  # a Cholesky pivot below this fraction of its diagonal counts as singular
 
 
@@ -75,12 +78,15 @@ def inertia(q: np.ndarray, p: np.ndarray, arm: np.ndarray, D: np.ndarray) -> Non
 
 
 @numba.njit(cache=True)
-def water_force(q, qd, p, w, jac, out) -> None:
-    """Generalized buoyancy + drag force: sum_b J_b^T F_b, F_b = buoy_b e_z - (lin_b + quad_b |v_b|) v_b."""
+def water_force(q, qd, p, w, jac, pos, out) -> None:
+    """Generalized buoyancy + drag force: sum_b J_b^T F_b, F_b = f_b (buoy_b e_z - (lin_b + quad_b |v_b|) v_b),
+    f_b the submerged fraction of mass point b."""
     gen.mass_jacobians(q, p, jac)
+    gen.mass_positions(q, p, pos)
     for i in range(N):
         out[i] = 0.0
     for b in range(NM):
+        sub = submerged_fraction(pos[b, 2], w[3, b])
         v0 = 0.0
         v1 = 0.0
         v2 = 0.0
@@ -89,9 +95,9 @@ def water_force(q, qd, p, w, jac, out) -> None:
             v1 += jac[b, 1, k] * qd[k]
             v2 += jac[b, 2, k] * qd[k]
         c = w[1, b] + w[2, b] * math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
-        f0 = -c * v0
-        f1 = -c * v1
-        f2 = w[0, b] - c * v2
+        f0 = -sub * c * v0
+        f1 = -sub * c * v1
+        f2 = sub * (w[0, b] - c * v2)
         for k in range(N):
             out[k] += jac[b, 0, k] * f0 + jac[b, 1, k] * f1 + jac[b, 2, k] * f2
 
@@ -124,7 +130,7 @@ def kinetic_potential(q, qd, p, arm, w, water, pos):
     if not water:  # take buoyancy's potential back out
         gen.mass_positions(q, p, pos)
         for b in range(NM):
-            pot += w[0, b] * pos[b, 2]
+            pot += w[0, b] * submerged_height(pos[b, 2], w[3, b])
     return kin, pot
 
 
@@ -136,15 +142,15 @@ def forward_dynamics_one(q, qd, tau, theta):
     p, arm, _ = unpack(theta)
     out = np.empty(N)
     if not gen.forward_dynamics(q, qd, tau, p, arm, out):
-        raise ValueError("mass matrix D(q) is singular (the report's mass model is, at q7 = 0)")
+        raise ValueError("mass matrix D(q) is singular (the report's mass model is, at every q, without armature)")
     return out
 
 
 @numba.njit(cache=True)
 def unpack(theta):
     """theta = (rigid params, armature, water arrays) packed flat, see `pack`."""
-    n_p = theta.shape[0] - N - 3 * NM
-    return theta[:n_p], theta[n_p:n_p + N], theta[n_p + N:].reshape((3, NM))
+    n_p = theta.shape[0] - N - W_ROWS * NM
+    return theta[:n_p], theta[n_p:n_p + N], theta[n_p + N:].reshape((W_ROWS, NM))
 
 
 def pack(p: np.ndarray, arm: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -162,131 +168,318 @@ def batch_forward_dynamics(Q, QD, TAU, p, arm, w, water, out):
 
 
 @numba.njit(cache=True)
-def _enforce_limits(q, qd, lo, hi, p, arm, D, Minv, e) -> bool:
-    """Clamp q into [lo, hi] with plastic impacts on the blocked coordinates. False if D is singular."""
-    hit = False
-    for i in range(N):
-        if q[i] < lo[i] or q[i] > hi[i]:
-            hit = True
-    if not hit:
-        return True
-    for i in range(N):
-        q[i] = min(max(q[i], lo[i]), hi[i])
+def _impact(q, qd, blocked, p, arm, D, Minv, e) -> bool:
+    """Plastic impact that stops the ``blocked`` coordinates: dqd = -Minv[:, S] (Minv[S, S])^-1 qd_S.
+
+    It is the velocity change of least kinetic energy that zeroes qd_S, so it only removes energy.
+    False if D is singular."""
     inertia(q, p, arm, D)
     if not cholesky_factor(D):
         return False
-    # Plastic impulse along each blocked coordinate i: dqd = -(qd_i / Minv_ii) Minv e_i, after which qd_i = 0
-    # and the kinetic energy dropped by qd_i^2 / (2 Minv_ii). Gauss-Seidel passes settle coupled contacts.
-    # Minv e_i comes from the one factorization, for the blocked columns only.
-    have = np.zeros(N, dtype=np.bool_)
-    for _ in range(4):
-        for i in range(N):
-            if (q[i] <= lo[i] and qd[i] < 0.0) or (q[i] >= hi[i] and qd[i] > 0.0):
-                if not have[i]:
-                    for k in range(N):
-                        e[k] = 1.0 if k == i else 0.0
-                    cholesky_back(D, e, Minv[:, i])
-                    have[i] = True
-                lam = qd[i] / Minv[i, i]
-                for k in range(N):
-                    qd[k] -= lam * Minv[k, i]
-                qd[i] = 0.0
+    idx = np.empty(N, dtype=np.int64)
+    k = 0
+    for i in range(N):
+        if blocked[i]:
+            idx[k] = i
+            k += 1
+    for a in range(k):  # the blocked columns of D^-1
+        for j in range(N):
+            e[j] = 1.0 if j == idx[a] else 0.0
+        cholesky_back(D, e, Minv[:, a])
+    M = np.empty((k, k))
+    rhs = np.empty(k)
+    lam = np.empty(k)
+    for a in range(k):
+        for b in range(k):
+            M[a, b] = Minv[idx[a], b]
+        rhs[a] = qd[idx[a]]
+    if not cholesky_factor(M):
+        return False
+    cholesky_back(M, rhs, lam)
+    for i in range(N):
+        dv = 0.0
+        for a in range(k):
+            dv += Minv[i, a] * lam[a]
+        qd[i] -= dv
+    for a in range(k):
+        qd[idx[a]] = 0.0
     return True
 
 
 @numba.njit(cache=True)
-def _rk4(q0, v0, tau, p, arm, w, water, lock, hs, k1, k2, k3, k4, qa, va, q, v) -> bool:
-    """One RK4 substep from (q0, v0) into (q, v), with the coordinates in ``lock`` held still.
+def _enforce_limits(q, qd, lo, hi, p, arm, D, Minv, e) -> bool:
+    """Clamp q into [lo, hi]; a plastic impact (`_impact`) on the coordinates that sit on a limit moving
+    outward. A coordinate the impact pushes outward on its limit joins them and the impact is solved again
+    (at most n times). Returns False if D is singular."""
+    blocked = np.zeros(N, dtype=np.bool_)
+    hit = False
+    for i in range(N):
+        q[i] = min(max(q[i], lo[i]), hi[i])
+        if (q[i] <= lo[i] and qd[i] < 0.0) or (q[i] >= hi[i] and qd[i] > 0.0):
+            blocked[i] = True
+            hit = True
+    if not hit:
+        return True
+    v0 = qd.copy()
+    for _ in range(N):
+        for i in range(N):
+            qd[i] = v0[i]
+        if not _impact(q, qd, blocked, p, arm, D, Minv, e):
+            return False
+        more = False
+        for i in range(N):
+            if not blocked[i] and ((q[i] <= lo[i] and qd[i] < 0.0) or (q[i] >= hi[i] and qd[i] > 0.0)):
+                blocked[i] = True
+                more = True
+        if not more:
+            break
+    return True
 
-    k1 must already hold the acceleration at (q0, v0) (with the same locks).
-    """
+
+# ---- the integrator: explicit Runge-Kutta steps with joint-limit events located inside each step ----
+# Classical RK4 as a Butcher tableau (stage rows of A, weights B): fixed steps for the env, for
+# `CreatureModel.step` and for the 0.1 ms reference of the convergence tests.
+RK4_A = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 1.0]])
+RK4_B = np.array([1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0])
+T_REST = 1e-7  # s: a hop off a limit shorter than this counts as resting on it (error ~ |a| T_REST^2 / 8)
+H_MIN = 1e-9  # s: a step is accepted at this size whatever its error (only ever met at events)
+
+
+@numba.njit(cache=True)
+def _stages(q0, v0, tau, p, arm, w, water, lock, h, A, B, Vs, As, qa, va, q1, v1) -> bool:
+    """One explicit RK step of h for q' = v, v' = a(q, v): As[0] must hold a(q0, v0). Into (q1, v1);
+    Vs/As keep each stage's velocity and acceleration (the error estimate reads them)."""
+    S = B.shape[0]
     ok = True
     for i in range(N):
-        qa[i] = q0[i] + 0.5 * hs * v0[i]
-        va[i] = v0[i] + 0.5 * hs * k1[i]
-    ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, k2)
+        Vs[0, i] = v0[i]
+    for s in range(1, S):
+        for i in range(N):
+            dq = 0.0
+            dv = 0.0
+            for j in range(s):
+                dq += A[s, j] * Vs[j, i]
+                dv += A[s, j] * As[j, i]
+            qa[i] = q0[i] + h * dq
+            va[i] = v0[i] + h * dv
+            Vs[s, i] = va[i]
+        ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, As[s])
     for i in range(N):
-        qa[i] = q0[i] + 0.5 * hs * (v0[i] + 0.5 * hs * k1[i])
-        va[i] = v0[i] + 0.5 * hs * k2[i]
-    ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, k3)
-    for i in range(N):
-        qa[i] = q0[i] + hs * (v0[i] + 0.5 * hs * k2[i])
-        va[i] = v0[i] + hs * k3[i]
-    ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, k4)
-    for i in range(N):
-        # q' = v, so the q-stage slopes are v, v + hs/2 k1, v + hs/2 k2, v + hs k3
-        q[i] = q0[i] + hs * (v0[i] + hs * (k1[i] + k2[i] + k3[i]) / 6.0)
-        v[i] = v0[i] + hs * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0
+        dq = 0.0
+        dv = 0.0
+        for j in range(S):
+            dq += B[j] * Vs[j, i]
+            dv += B[j] * As[j, i]
+        q1[i] = q0[i] + h * dq
+        v1[i] = v0[i] + h * dv
     return ok
 
 
 @numba.njit(cache=True)
+def hermite(q0, v0, q1, v1, h, s):
+    """Cubic Hermite interpolant of one coordinate at fraction s of a step of h (positions and velocities
+    at both ends): the dense output the events and the tip path use."""
+    s2 = s * s
+    s3 = s2 * s
+    return ((2.0 * s3 - 3.0 * s2 + 1.0) * q0 + (s3 - 2.0 * s2 + s) * h * v0 + (3.0 * s2 - 2.0 * s3) * q1
+            + (s3 - s2) * h * v1)
+
+
+@numba.njit(cache=True)
+def _crossing(q0, v0, q1, v1, h, limit, below, b) -> float:
+    """Fraction of the step at which the interpolated coordinate first passes ``limit``, bisecting [0, b]
+    (the interpolant is past the limit at b)."""
+    a = 0.0
+    for _ in range(40):
+        m = 0.5 * (a + b)
+        x = hermite(q0, v0, q1, v1, h, m)
+        if (x < limit) if below else (x > limit):
+            b = m
+        else:
+            a = m
+    return b
+
+
+@numba.njit(cache=True)
+def _first_exit(q0, v0, q1, v1, h, lo, hi) -> float:
+    """Fraction of the step at which one coordinate's Hermite interpolant first leaves [lo, hi], or 2.0.
+
+    Checks the end and the cubic's turning points, so an excursion that leaves and comes back within
+    the step is found too."""
+    # H'(s) / h = c2 s^2 + c1 s + c0 for the cubic through (q0, h v0) and (q1, h v1)
+    d = (q1 - q0) / h
+    c2 = 3.0 * (v0 + v1 - 2.0 * d)
+    c1 = 2.0 * (3.0 * d - 2.0 * v0 - v1)
+    c0 = v0
+    first = 2.0
+    r0 = 2.0  # turning points in (0, 1), then the end
+    r1 = 2.0
+    if abs(c2) > 1e-300:
+        disc = c1 * c1 - 4.0 * c2 * c0
+        if disc >= 0.0:
+            r = math.sqrt(disc)
+            r0 = (-c1 - r) / (2.0 * c2)
+            r1 = (-c1 + r) / (2.0 * c2)
+    elif abs(c1) > 1e-300:
+        r0 = -c0 / c1
+    for k in range(3):
+        s = r0 if k == 0 else (r1 if k == 1 else 1.0)
+        if not (0.0 < s <= 1.0) or s >= first:
+            continue
+        x = hermite(q0, v0, q1, v1, h, s)
+        if x < lo:
+            first = _crossing(q0, v0, q1, v1, h, lo, True, s)
+        elif x > hi:
+            first = _crossing(q0, v0, q1, v1, h, hi, False, s)
+    return first
+
+
+@numba.njit(cache=True)
 def make_work():
-    """Scratch buffers for `integrate_one` (allocate once per batch call, reuse for every state)."""
-    return (np.empty((N, N)), np.empty((N, N)), np.empty(N), np.empty((NM, 3)), np.empty(N), np.empty(N),
-            np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.zeros(N, dtype=np.bool_))
+    """Scratch of the integrator (allocate once per batch call, reuse for every state):
+    D, Minv, e, Vs, As, qa, va, q0, v0, q1, v1, v_end (the end velocity before any impact), a (the
+    acceleration at the current state), lock, meta (a-is-valid flag)."""
+    return (np.empty((N, N)), np.empty((N, N)), np.empty(N), np.empty((7, N)), np.empty((7, N)), np.empty(N),
+            np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
+            np.zeros(N, dtype=np.bool_), np.zeros(1))
+
+
+@numba.njit(cache=True)
+def _start_accel(q, v, tau, p, arm, w, water, lo, hi, limits, h, lock, a, work) -> bool:
+    """The acceleration at (q, v), with the coordinates that sit on a limit and are pushed outward held
+    there (their rows and columns drop out of D qdd = h: an active-set solve, redone every step so a
+    coordinate lifts off its limit as soon as its force turns inward)."""
+    D, Minv, e = work[0], work[1], work[2]
+    t_rest = min(h, T_REST)
+    for i in range(N):
+        lock[i] = False
+    ok = accel(q, v, tau, p, arm, w, water, a)
+    if limits:
+        # grow the held set until no free coordinate on a limit is pushed outward (two coupled contacts,
+        # such as the jaw at pi with the jaw extension at its stop, are held together, not in turns)
+        moving = False
+        for _ in range(N):
+            more = False
+            for i in range(N):
+                # resting on the limit: moving away so slowly that the push back would undo it within
+                # T_REST (2 |v| / |a| < T_REST, or the step): without this, a coordinate an impact left
+                # creeping away would bounce in ever smaller hops
+                if not lock[i] and ((q[i] <= lo[i] and a[i] < 0.0 and 2.0 * v[i] < -a[i] * t_rest)
+                                    or (q[i] >= hi[i] and a[i] > 0.0 and 2.0 * v[i] > -a[i] * t_rest)):
+                    lock[i] = True
+                    more = True
+                    moving |= v[i] != 0.0
+            if not more:
+                break
+            if moving:  # stopping a creeping coordinate is an impact: the others feel it
+                ok &= _impact(q, v, lock, p, arm, D, Minv, e)
+                moving = False
+            ok &= locked_accel(q, v, tau, p, arm, w, water, lock, a)
+    return ok
+
+
+@numba.njit(cache=True)
+def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
+    """One RK4 step of h seconds from (q, v), in place, tau held. Returns (status, h taken).
+
+    Joint limits (``limits``): a coordinate that rests on a limit and is pushed outward is held there
+    (`_start_accel`); one the step carries past a limit (or to a turning point past it) marks an event: its
+    time is found on the step's cubic Hermite interpolant, the step is retaken to that time, the coordinate
+    is put on its limit and a plastic impact stops it (`_enforce_limits`). So a contact happens where it
+    happens, not at the end of a step, and the step taken is then shorter than h. work[7:12] afterwards
+    hold the step's start (q0, v0) and end (q1, v_end before any impact) for the caller's dense output;
+    work[12] the acceleration at the new state when work[14][0] says it is valid (no contact changed).
+    """
+    D, Minv, e, Vs, As, qa, va, q0, v0, q1, v1, v_end, a, lock, meta = work
+    if meta[0] == 0.0:
+        if not _start_accel(q, v, tau, p, arm, w, water, lo, hi, limits, h, lock, a, work):
+            return SINGULAR, 0.0
+        meta[0] = 1.0
+    for i in range(N):
+        q0[i] = q[i]
+        v0[i] = v[i]
+        As[0, i] = a[i]
+    while True:
+        ok = _stages(q0, v0, tau, p, arm, w, water, lock, h, RK4_A, RK4_B, Vs, As, qa, va, q1, v1)
+        ok &= locked_accel(q1, v1, tau, p, arm, w, water, lock, a)
+        if not ok:
+            return SINGULAR, 0.0
+        if not (_all_finite(q1) and _all_finite(v1)):
+            return NONFINITE, 0.0
+        if not limits:
+            break
+        # a coordinate that rests on its limit (not moving away) and passes it within the step is held
+        # there instead (its force turned outward during the step): no event at the step's very start,
+        # no chatter. One that starts moving away and comes back is an ordinary event below.
+        held = False
+        for i in range(N):
+            if not lock[i] and ((q0[i] <= lo[i] and v0[i] <= 0.0 and q1[i] < lo[i])
+                                or (q0[i] >= hi[i] and v0[i] >= 0.0 and q1[i] > hi[i])):
+                lock[i] = True
+                v0[i] = 0.0
+                held = True
+        if not held:
+            break
+        if not locked_accel(q0, v0, tau, p, arm, w, water, lock, As[0]):
+            return SINGULAR, 0.0
+    for i in range(N):
+        v_end[i] = v1[i]
+    valid = True
+    if limits:
+        frac = 2.0
+        for i in range(N):
+            if not lock[i]:
+                frac = min(frac, _first_exit(q0[i], v0[i], q1[i], v1[i], h, lo[i], hi[i]))
+        if frac <= 1.0:
+            h = max(frac * h, H_MIN)
+            ok = _stages(q0, v0, tau, p, arm, w, water, lock, h, RK4_A, RK4_B, Vs, As, qa, va, q1, v1)
+            # the coordinates the retaken step brings to (or within rounding of) their limits hit them now
+            for i in range(N):
+                span = 1e-9 * (hi[i] - lo[i])
+                if q1[i] < lo[i] + span:
+                    q1[i] = lo[i]
+                elif q1[i] > hi[i] - span:
+                    q1[i] = hi[i]
+            for i in range(N):
+                v_end[i] = v1[i]
+            ok &= _enforce_limits(q1, v1, lo, hi, p, arm, D, Minv, e)
+            if not ok:
+                return SINGULAR, 0.0
+            valid = False
+        for i in range(N):
+            valid &= not lock[i]  # a held coordinate may lift off: decide again at the next step
+    for i in range(N):
+        q[i] = q1[i]
+        v[i] = v1[i]
+    meta[0] = 1.0 if valid else 0.0
+    return OK, h
 
 
 @numba.njit(cache=True)
 def integrate_one(q, v, tau, p, arm, w, water, lo, hi, limits, dt, n_sub, work) -> int:
-    """Advance one state (q, v) in place by dt with n_sub RK4 substeps, tau held constant. Returns a status.
+    """Advance one state (q, v) in place by dt in RK4 steps of dt / n_sub, tau held. Returns a status.
 
-    Joint limits (when ``limits``): a coordinate that starts a substep on its limit and would leave it is
-    held there (its row and column drop out of D qdd = h) and the substep is redone if one left anyway;
-    a coordinate that arrives at a limit is clamped with a plastic impulse. Then the energy guard: with tau
-    constant over a substep its work is exactly tau . dq and drag only dissipates, so the mechanical
-    energy may not exceed E_start + tau . dq. RK4's truncation error (about 1e-9 of E per substep) could
-    break that, so any excess is taken from the kinetic energy by scaling qd: the integrator never
-    creates energy.
+    Joint limits as in `advance` (an event shortens its step; the next steps keep the length); a state that
+    starts outside its limits is first clamped into them.
     """
-    D, Minv, e, pos, k1, k2, k3, k4, qa, va, q0, v0, lock = work
+    D, Minv, e = work[0], work[1], work[2]
+    meta = work[14]
     if not (_all_finite(q) and _all_finite(v) and _all_finite(tau)):
         return NONFINITE
-    hs = dt / n_sub
-    kin, pot = kinetic_potential(q, v, p, arm, w, water, pos)
-    for _ in range(n_sub):
-        e_start = kin + pot
-        for i in range(N):  # explicit loops: numba's slice assignment costs ~30 ns a call here
-            q0[i] = q[i]
-            v0[i] = v[i]
-            lock[i] = False
-        ok = accel(q0, v0, tau, p, arm, w, water, k1)
-        if limits:
-            any_lock = False
-            for i in range(N):
-                if (q0[i] <= lo[i] and v0[i] <= 0.0 and k1[i] < 0.0) or (
-                        q0[i] >= hi[i] and v0[i] >= 0.0 and k1[i] > 0.0):
-                    lock[i] = True
-                    v0[i] = 0.0
-                    any_lock = True
-            if any_lock:
-                ok &= locked_accel(q0, v0, tau, p, arm, w, water, lock, k1)
-        ok &= _rk4(q0, v0, tau, p, arm, w, water, lock, hs, k1, k2, k3, k4, qa, va, q, v)
-        if limits:
-            redo = False
-            for i in range(N):
-                if (q[i] < lo[i] and q0[i] <= lo[i]) or (q[i] > hi[i] and q0[i] >= hi[i]):
-                    lock[i] = True  # started on the limit and left it: hold it instead
-                    v0[i] = 0.0
-                    redo = True
-            if redo:
-                ok &= locked_accel(q0, v0, tau, p, arm, w, water, lock, k1)
-                ok &= _rk4(q0, v0, tau, p, arm, w, water, lock, hs, k1, k2, k3, k4, qa, va, q, v)
-            ok &= _enforce_limits(q, v, lo, hi, p, arm, D, Minv, e)
-        if not ok:
-            return SINGULAR
-        done = 0.0
-        for i in range(N):
-            done += tau[i] * (q[i] - q0[i])
-        kin, pot = kinetic_potential(q, v, p, arm, w, water, pos)
-        excess = kin + pot - (e_start + done)
-        if excess > 0.0:
-            scale = math.sqrt((kin - excess) / kin) if kin > excess else 0.0
-            for i in range(N):
-                v[i] *= scale
-            kin *= scale * scale
-    if not (_all_finite(q) and _all_finite(v)):
-        return NONFINITE
+    if limits and not _enforce_limits(q, v, lo, hi, p, arm, D, Minv, e):
+        return SINGULAR
+    meta[0] = 0.0
+    t = 0.0
+    h = dt / n_sub
+    steps = 0
+    while dt - t > 1e-9 * h:
+        status, taken = advance(q, v, tau, p, arm, w, water, lo, hi, limits, min(h, dt - t), work)
+        if status != OK:
+            return status
+        t += taken
+        steps += 1
+        if steps > MAX_STEPS:
+            return STALLED
     return OK
 
 
@@ -344,7 +537,7 @@ def batch_bias(Q, QD, p, out):
 @numba.njit(cache=True)
 def batch_energy(Q, QD, p, arm, out):
     """out[b] = (kinetic, gravitational potential): the generated energy with the buoyancy force zero."""
-    dry = np.zeros((3, NM))
+    dry = np.zeros((W_ROWS, NM))
     for b in range(Q.shape[0]):
         out[b, 0], out[b, 1] = gen.energy(Q[b], QD[b], p, arm, dry)
 
@@ -354,11 +547,10 @@ def batch_water(Q, QD, p, w, out_force, out_potential):
     jac = np.empty((NM, 3, N))
     pos = np.empty((NM, 3))
     for b in range(Q.shape[0]):
-        water_force(Q[b], QD[b], p, w, jac, out_force[b])
-        gen.mass_positions(Q[b], p, pos)
+        water_force(Q[b], QD[b], p, w, jac, pos, out_force[b])
         e = 0.0
         for m in range(NM):
-            e -= w[0, m] * pos[m, 2]
+            e -= w[0, m] * submerged_height(pos[m, 2], w[3, m])
         out_potential[b] = e
 
 

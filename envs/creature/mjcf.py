@@ -32,9 +32,11 @@ def dh_to_mjcf(
     params: dict[str, float],
     armature: np.ndarray | None = None,
     timestep: float = 0.002,
+    damping: np.ndarray | None = None,
 ) -> str:
     """MJCF text for ``table``; ``params`` must hold every named length, mass, inertia and gravity."""
     armature = np.zeros(table.n_dof) if armature is None else np.asarray(armature, dtype=float)
+    damping = np.zeros(table.n_dof) if damping is None else np.asarray(damping, dtype=float)
     masses = sorted(table.masses, key=lambda mp: mp.frame)
     if not masses or masses[-1].frame != table.n_frames:
         raise ValueError("dh_to_mjcf needs a mass point on the last DH frame")
@@ -57,7 +59,8 @@ def dh_to_mjcf(
             F = Tinv @ frames[row]  # frame of the joint's axis (z of frame row-1), in this body
             jtype = "hinge" if jt.kind == "R" else "slide"
             lines.append(f'{pad}  <joint name="{jt.name}" type="{jtype}" pos="{_fmt(F[:3, 3])}" '
-                         f'axis="{_fmt(F[:3, 2])}" armature="{armature[coord[row]]:.17g}"/>')
+                         f'axis="{_fmt(F[:3, 2])}" armature="{armature[coord[row]]:.17g}" '
+                         f'damping="{damping[coord[row]]:.17g}"/>')
         m, inertia = params[mp.mass], params[mp.inertia]
         lines.append(f'{pad}  <inertial pos="0 0 0" mass="{m:.17g}" diaginertia="{_fmt([inertia] * 3)}"/>')
         parent, first_row = T, mp.frame
@@ -77,8 +80,9 @@ def dh_to_mjcf(
 
 
 def creature_mjcf(params: CreatureParams | None = None, timestep: float = 0.002) -> str:
-    """MJCF of the creature's rigid body (armature included, water and limits left out)."""
+    """MJCF of the creature's rigid body (armature with the body's added mass, and joint damping, included;
+    buoyancy, drag and limits left out)."""
     params = params or CreatureParams()
     values = {"m1": params.m1, "m2": params.m2, "I1": params.I1, "I2": params.I2, "a4": params.a4,
               "gravity": params.gravity}
-    return dh_to_mjcf(CREATURE_DH, values, np.asarray(params.armature), timestep)
+    return dh_to_mjcf(CREATURE_DH, values, params.armature_vector(), timestep, np.asarray(params.joint_damping))

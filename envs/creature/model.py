@@ -63,7 +63,7 @@ class CreatureModel:
             raise ValueError(f"params must be a CreatureParams, got {type(params).__name__}")
         self.params = params
         self._p = params.rigid_vector()
-        self._arm = np.asarray(params.armature, dtype=np.float64)
+        self._arm = params.armature_vector()  # muscles' armature plus the body's added mass
         self._w = params.water_arrays()
         self._water = params.has_water
         self._theta = K.pack(self._p, self._arm, self._w)
@@ -216,15 +216,16 @@ class CreatureModel:
         qd: np.ndarray,
         tau: np.ndarray,
         dt: float = 0.02,
-        n_substeps: int = 10,
+        n_substeps: int = 40,
         *,
         water: bool = True,
         limits: bool = True,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Advance (q, qd) by ``dt`` seconds with tau held constant: ``n_substeps`` RK4 substeps.
+        """Advance (q, qd) by ``dt`` seconds with tau held constant, in ``n_substeps`` classical RK4 steps.
 
-        ``water`` adds buoyancy and drag (when the params have them); ``limits`` enforces the joint limits
-        after every substep with plastic impacts that never add energy.
+        ``water`` adds buoyancy and drag (when the params have them); ``limits`` enforces the joint limits,
+        each contact located inside its substep and resolved by a plastic impact that never adds energy
+        (see docs/model.md). The env integrates the same way (`HuntConfig.physics_substeps`).
         """
         if not (isinstance(dt, int | float) and np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
@@ -249,9 +250,13 @@ class CreatureModel:
                 if not np.isfinite(arr[idx]).all():
                     raise ValueError(f"{name} contains NaN or inf (batch index {idx})")
             raise ValueError(f"the state became NaN or inf while integrating (batch index {idx})")
+        if status == K.STALLED:
+            raise ValueError(f"the integrator stalled (over {K.MAX_STEPS} steps) at batch index {idx} "
+                             f"(q = {Q[idx].tolist()}, qd = {QD[idx].tolist()}, tau = {TAU[idx].tolist()})")
         raise ValueError(
             f"mass matrix D(q) is singular at batch index {idx} (q = {Q[idx].tolist()}); the report's "
-            "mass model is singular when q7 = 0 unless q6/q8 carry armature"
+            "mass model is singular at every q (its two point masses cannot fix 7 coordinates) unless the "
+            "jaw and tongue coordinates carry armature"
         )
 
 

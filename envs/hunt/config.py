@@ -1,7 +1,7 @@
 """Everything that defines one hunting task: world, eyes, creature, control, observation and reward.
 
 `HuntConfig.from_kwargs(scenario, **overrides)` takes one flat namespace: any field of `WorldParams`,
-`EyeParams` or `HuntConfig` itself, so ``gymnasium.make("AmphibianHunt-v0", pixel_noise=1.0,
+`EyeParams` or `HuntConfig` itself, so ``gymnasium.make("AmphibianHunt-v1", pixel_noise=1.0,
 action_mode="velocity")`` works; an unknown name is a ValueError that names it.
 """
 
@@ -41,11 +41,13 @@ class HuntConfig:
     obs_mode: str = "features"
     reward_mode: str = "shaped"
     control_dt: float = 0.02  # s per env step (50 Hz)
-    physics_substeps: int = 1  # RK4 substeps per 20 ms step: a strike stays within 0.4 mm of 40 substeps
+    # RK4 steps per control period, joint-limit contacts located inside them: 40 x 0.5 ms keeps every step
+    # of the servo, PPO and random actions within 1 mm of the 0.1 ms reference (docs/model.md)
+    physics_substeps: int = 40
     tau_limit: tuple[float, ...] = TAU_LIMIT
     velocity_limit: tuple[float, ...] = VELOCITY_LIMIT
     velocity_gain: float = 50.0  # 1/s, velocity mode's computed-torque loop
-    velocity_substeps: int = 10  # velocity mode: torque recomputed (and one RK4 substep) every 2 ms
+    velocity_substeps: int = 10  # velocity mode: torque recomputed every 2 ms
     strike_threshold: float = 0.02  # m of tongue out that counts as a strike
     w_capture: float = 1.0  # per insect caught
     w_approach: float = 1.0  # per metre of potential gamma*Phi' - Phi, Phi = -distance(tip, nearest insect)

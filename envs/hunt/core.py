@@ -3,7 +3,9 @@
 State lives in a numpy structured array (one record per env, see `state_dtype`); parameters in flat float
 arrays built once per config (`pack`). `step` advances every env by one control period: action ->
 generalized force (torque mode, or velocity mode's computed-torque loop on D, C, g), physics
-(`envs.creature.kernels.integrate_one`), insects (`envs.world.insects.move_one` / `capture_one`), eyes
+(`envs.creature.kernels.advance`: `HuntConfig.physics_substeps` RK4 steps, contacts located inside them)
+with captures along the
+integrated tip path (`envs.world.insects.capture_segment`), insects (`envs.world.insects.move_one`), eyes
 (`envs.world.measure.measure_one`), rewards and the observation. Random draws never happen here: the
 caller passes each env's pixel noise, drawn from that env's own Generator.
 """
@@ -17,7 +19,7 @@ import numpy as np
 
 from envs.creature import _generated as gen
 from envs.creature import kernels as CK
-from envs.world.insects import capture_one, move_one
+from envs.world.insects import capture_segment, move_one
 from envs.world.measure import measure_one
 from envs.world.optics import stereo_point
 
@@ -80,7 +82,7 @@ def pack(cfg: HuntConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     P[P_VSCALE] = max(w.speed[1], w.climb_speed, 0.05)
     P[P_VSUB] = cfg.velocity_substeps
     L = np.array([cfg.tau_limit, cfg.velocity_limit, c.q_lower, c.q_upper], dtype=np.float64)
-    theta = CK.pack(c.rigid_vector(), np.asarray(c.armature, dtype=float), c.water_arrays())
+    theta = CK.pack(c.rigid_vector(), c.armature_vector(), c.water_arrays())
     return P, L, theta
 
 
@@ -214,7 +216,7 @@ def observe(S, noise, P, L, theta, obs):
 
 
 @numba.njit(cache=True)
-def _computed_torque(q, qd, action, P, L, p, arm, w, D, h, jac, tau, scratch):
+def _computed_torque(q, qd, action, P, L, p, arm, w, D, h, jac, pos, tau, scratch):
     """tau = D(q) K_v (qd* - qd) + C qd + g - Q_water, clipped to the actuator limits (velocity mode).
 
     The creature knows its own body in water: buoyancy, and the drag that matters for its light tongue.
@@ -222,7 +224,7 @@ def _computed_torque(q, qd, action, P, L, p, arm, w, D, h, jac, tau, scratch):
     CK.inertia(q, p, arm, D)
     gen.bias(q, qd, p, h)
     if P[P_WATER] > 0.5:
-        CK.water_force(q, qd, p, w, jac, scratch)
+        CK.water_force(q, qd, p, w, jac, pos, scratch)
         for i in range(N):
             h[i] -= scratch[i]
     for i in range(N):
@@ -234,39 +236,104 @@ def _computed_torque(q, qd, action, P, L, p, arm, w, D, h, jac, tau, scratch):
 
 
 @numba.njit(cache=True)
+def _tip_at(q0, v0, q1, v1, h, frac, p, qa, T, out):
+    """Tip position at fraction ``frac`` of an integrator step, from the step's Hermite dense output."""
+    for i in range(N):
+        qa[i] = CK.hermite(q0[i], v0[i], q1[i], v1[i], h, frac)
+    gen.fk(qa, p, T)
+    for i in range(3):
+        out[i] = T[i, 3]
+
+
+@numba.njit(cache=True)
+def _hunt_physics(q, qd, tau, t_start, duration, h, P, L, p, arm, w, pos, vel, alive, caught, work, path):
+    """Integrate (q, qd) for ``duration`` s from t_start (s into the control period) with tau held, in RK4
+    steps of at most h, and catch along the way: every step's tip path (its Hermite dense output, in
+    straight pieces of at most PATH_PIECE) is checked against the insects flying at pos + vel t.
+    Returns (status, captures)."""
+    qa, T, tip_a, tip_b, tip_m = path
+    q0, v0, v_end = work[7], work[8], work[11]
+    work[14][0] = 0.0
+    water = P[P_WATER] > 0.5
+    radius = P[P_CAPR]
+    t = 0.0
+    n = 0
+    gen.fk(q, p, T)
+    for i in range(3):
+        tip_a[i] = T[i, 3]
+    while duration - t > 1e-9 * h:
+        status, taken = CK.advance(q, qd, tau, p, arm, w, water, L[2], L[3], True, min(h, duration - t), work)
+        if status != CK.OK:
+            return status, n
+        # the step's tip path: its length through the midpoint, then that many straight pieces
+        _tip_at(q0, v0, q, v_end, taken, 0.5, p, qa, T, tip_m)
+        gen.fk(q, p, T)
+        length = 0.0
+        length2 = 0.0
+        for i in range(3):
+            length += (tip_m[i] - tip_a[i]) ** 2
+            length2 += (T[i, 3] - tip_m[i]) ** 2
+        pieces = 1 + int((math.sqrt(length) + math.sqrt(length2)) / PATH_PIECE)
+        ta = t_start + t
+        for j in range(1, pieces + 1):
+            if j == pieces:
+                for i in range(3):
+                    tip_b[i] = T[i, 3]
+            else:
+                _tip_at(q0, v0, q, v_end, taken, j / pieces, p, qa, T, tip_b)
+                if j == pieces - 1:
+                    gen.fk(q, p, T)
+            tb = t_start + t + taken * j / pieces
+            n += capture_segment(pos, vel, alive, ta, tb, tip_a, tip_b, radius, caught)
+            ta = tb
+            for i in range(3):
+                tip_a[i] = tip_b[i]
+        t += taken
+    return CK.OK, n
+
+
+PATH_PIECE = 0.002  # m: longest straight piece of the tip path that capture checks
+
+
+@numba.njit(cache=True)
 def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -> int:
     """One env's control period (see `step`). Returns a creature-kernel status."""
-    D, h, tau, q_old, T, eyes, pos_buf, tip_old, lost, caught, closest, jac = scratch
+    D, h, tau, q_old, T, eyes, pos_buf, tip_old, lost, caught, closest, jac, path = scratch
     K = noise.shape[0]
     dt = P[P_DT]
-    nsub = int(P[P_NSUB])
     # work on contiguous copies: numba types record fields as any-layout arrays, which cost more in the
     # hot loops; they are written back at the end
     q, qd, pos, vel, alive, tip = s.q.copy(), s.qd.copy(), s.pos.copy(), s.vel.copy(), s.alive.copy(), s.tip.copy()
     for i in range(N):
         if not math.isfinite(action[i]):
             return CK.NONFINITE
-    # action -> generalized force, within the actuator limits, then physics
-    tip_old[:] = tip
+    # action -> generalized force, within the actuator limits, then physics; the sticky tip catches
+    # along its integrated path while the insects fly straight (they turn only at the step's end)
+    for k in range(K):
+        caught[k] = False
+    hs = dt / P[P_NSUB]
     q0 = q.copy()
     e_step = 0.0
+    n_caught = 0
     if P[P_VEL_MODE] > 0.5:
         # velocity mode: the computed-torque loop runs at its own rate, tau recomputed every 1/n_loop of
         # the step (a 50 Hz zero-order hold is too slow for the featherweight tongue joints)
         n_loop = int(P[P_VSUB])
-        for _ in range(n_loop):
-            _computed_torque(q, qd, action, P, L, p, arm, w, D, h, jac, tau, q_old)
+        for j in range(n_loop):
+            _computed_torque(q, qd, action, P, L, p, arm, w, D, h, jac, pos_buf, tau, q_old)
             q_old[:] = q
-            status = CK.integrate_one(q, qd, tau, p, arm, w, P[P_WATER] > 0.5, L[2], L[3], True, dt / n_loop,
-                                      1, work)
+            status, got = _hunt_physics(q, qd, tau, j * dt / n_loop, dt / n_loop, hs, P, L, p, arm, w, pos, vel,
+                                        alive, caught, work, path)
             if status != CK.OK:
                 return status
+            n_caught += got
             for i in range(N):
                 e_step += abs(tau[i] * (q[i] - q_old[i]))
     else:
         for i in range(N):
             tau[i] = min(max(action[i], -1.0), 1.0) * L[0, i]
-        status = CK.integrate_one(q, qd, tau, p, arm, w, P[P_WATER] > 0.5, L[2], L[3], True, dt, nsub, work)
+        status, n_caught = _hunt_physics(q, qd, tau, 0.0, dt, hs, P, L, p, arm, w, pos, vel, alive, caught,
+                                         work, path)
         if status != CK.OK:
             return status
         for i in range(N):
@@ -276,9 +343,8 @@ def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -
     gen.fk(q, p, T)
     for i in range(3):
         tip[i] = T[i, 3]
-    # insects fly, the sticky tip catches (along its whole path this step)
+    # the insects left fly on
     s.lost += move_one(pos, vel, alive, dt, P[P_ARENA], P[P_HLO], P[P_HHI], P[P_LEAVE] > 0.5, lost)
-    n_caught = capture_one(pos, vel, alive, tip_old, tip, dt, P[P_CAPR], caught, closest)
     if n_caught > 0 and s.captures == 0:
         s.first_capture_t = s.t + 1
     s.captures += n_caught
@@ -322,7 +388,8 @@ def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -
 def _scratch(K):
     return (np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), np.empty((4, 4)), np.empty((2, 3)),
             np.empty((2, 3)), np.empty(3), np.empty(K, dtype=np.bool_), np.empty(K, dtype=np.bool_),
-            np.empty(K), np.empty((CK.NM, 3, N)))
+            np.empty(K), np.empty((CK.NM, 3, N)),
+            (np.empty(N), np.empty((4, 4)), np.empty(3), np.empty(3), np.empty(3)))
 
 
 @numba.njit(cache=True)

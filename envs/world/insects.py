@@ -78,22 +78,44 @@ def move_one(pos, vel, alive, dt, half_width, h_lo, h_hi, leave, lost):
 
 
 @numba.njit(cache=True)
+def closest_on_segment(pos, vel, t0, t1, tip0, tip1):
+    """Smallest distance between an insect at ``pos + vel t`` and a tip going in a straight line from
+    ``tip0`` (time t0) to ``tip1`` (time t1): the closest approach of two linear motions over [t0, t1]."""
+    r0x = pos[0] + vel[0] * t0 - tip0[0]
+    r0y = pos[1] + vel[1] * t0 - tip0[1]
+    r0z = pos[2] + vel[2] * t0 - tip0[2]
+    span = t1 - t0
+    drx = vel[0] * span - (tip1[0] - tip0[0])
+    dry = vel[1] * span - (tip1[1] - tip0[1])
+    drz = vel[2] * span - (tip1[2] - tip0[2])
+    den = drx * drx + dry * dry + drz * drz
+    s = 0.0
+    if den > 0.0:
+        s = min(max(-(r0x * drx + r0y * dry + r0z * drz) / den, 0.0), 1.0)
+    return math.sqrt((r0x + s * drx) ** 2 + (r0y + s * dry) ** 2 + (r0z + s * drz) ** 2)
+
+
+@numba.njit(cache=True)
+def capture_segment(pos, vel, alive, t0, t1, tip0, tip1, radius, caught):
+    """One env: remove the live insects (at ``pos + vel t``) that a straight tip segment from t0 to t1
+    brings within ``radius``, marking them in ``caught``. Returns how many. The env calls it on every
+    piece of the integrated tip path."""
+    n = 0
+    for k in range(pos.shape[0]):
+        if alive[k] and closest_on_segment(pos[k], vel[k], t0, t1, tip0, tip1) <= radius:
+            alive[k] = False
+            caught[k] = True
+            n += 1
+    return n
+
+
+@numba.njit(cache=True)
 def capture_one(pos, vel, alive, tip0, tip1, dt, radius, caught, closest):
     """One env: closest tip-insect approach during the step (both in straight lines; call after
     `move_one`), and remove the live insects it brought within ``radius``. Returns how many."""
     n = 0
     for k in range(pos.shape[0]):
-        r0x = pos[k, 0] - vel[k, 0] * dt - tip0[0]
-        r0y = pos[k, 1] - vel[k, 1] * dt - tip0[1]
-        r0z = pos[k, 2] - vel[k, 2] * dt - tip0[2]
-        drx = vel[k, 0] * dt - (tip1[0] - tip0[0])
-        dry = vel[k, 1] * dt - (tip1[1] - tip0[1])
-        drz = vel[k, 2] * dt - (tip1[2] - tip0[2])
-        den = drx * drx + dry * dry + drz * drz
-        s = 0.0
-        if den > 0.0:
-            s = min(max(-(r0x * drx + r0y * dry + r0z * drz) / den, 0.0), 1.0)
-        closest[k] = math.sqrt((r0x + s * drx) ** 2 + (r0y + s * dry) ** 2 + (r0z + s * drz) ** 2)
+        closest[k] = closest_on_segment(pos[k], vel[k], -dt, 0.0, tip0, tip1)
         caught[k] = alive[k] and closest[k] <= radius
         if caught[k]:
             alive[k] = False

@@ -1,0 +1,175 @@
+"""The env's physics is converged: every step along real trajectories is the creature's true motion.
+
+Each env step (40 RK4 substeps of 0.5 ms, contacts located inside them) is re-integrated from the same state
+and torque by `CreatureModel.step` at 0.05 ms, whose own convergence is checked against 0.025 ms (at 0.1 ms
+against 0.05 ms the worst step differs by 5.5e-6 m: contact lift-off is decided at substep starts, a
+second-order error). Trajectories: the servo, uniform random and bang-bang torques, on every tier.
+Captures are checked against the insects' closest approach to the reference tip path.
+"""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import envs  # noqa: F401
+from agents import VisualServoAgent
+from envs.creature import CreatureModel
+from envs.hunt import HuntingEnv
+
+TIERS = ("easy", "standard", "hard")
+POLICIES = ("servo", "random", "bang")
+REF_SUBSTEPS = 400  # 0.05 ms
+POSITION_BAR = 1e-3  # m per env step, tip and body
+CAPTURE_TOL = 1e-3  # m: the position bar, applied to the capture radius both ways
+
+
+def _policy(name, env, rng):
+    if name == "servo":
+        agent = VisualServoAgent.from_env(env)
+        return lambda obs, start: agent.predict(obs, episode_start=np.array([start]))[0]
+    if name == "random":
+        return lambda obs, start: rng.uniform(-1, 1, 7)
+    return lambda obs, start: np.sign(rng.uniform(-1, 1, 7))
+
+
+def record(tier: str, policy: str, steps: int, seed: int) -> dict[str, np.ndarray]:
+    """States, torques, insects (at the step's start) and the env's result of every step."""
+    env = HuntingEnv(tier)
+    rng = np.random.default_rng(seed)
+    act = _policy(policy, env, rng)
+    obs, _ = env.reset(seed=seed)
+    rows = {k: [] for k in ("q", "qd", "tau", "q1", "pos", "vel", "alive", "alive1", "inside1", "captures")}
+    start = True
+    for _ in range(steps):
+        s = env.state
+        q, qd = s["q"].copy(), s["qd"].copy()
+        pos, vel, alive = s["pos"].copy(), s["vel"].copy(), s["alive"].astype(bool)
+        before = int(s["captures"])
+        obs, _, term, trunc, _ = env.step(act(obs, start))
+        start = False
+        s = env.state
+        inside = (np.abs(s["pos"][:, :2]) <= env.config.world.arena_half_width).all(axis=1)  # else lost
+        for k, v in (("q", q), ("qd", qd), ("tau", s["tau"].copy()), ("q1", s["q"].copy()), ("pos", pos),
+                     ("vel", vel), ("alive", alive), ("alive1", s["alive"].astype(bool)), ("inside1", inside),
+                     ("captures", int(s["captures"]) - before)):
+            rows[k].append(v)
+        if term or trunc:
+            obs, _ = env.reset()
+            start = True
+    out = {k: np.array(v) for k, v in rows.items()}
+    out["model"] = CreatureModel(env.config.creature)
+    out["radius"] = env.config.world.capture_radius
+    return out
+
+
+@pytest.fixture(scope="module")
+def trajectories():
+    return {(t, p): record(t, p, 150, seed=7 + i) for i, (t, p) in
+            enumerate((t, p) for t in TIERS for p in POLICIES)}
+
+
+def test_the_reference_itself_is_converged(trajectories):
+    """0.05 ms against 0.025 ms: the tip and the body agree to 2e-6 m on every recorded step."""
+    for (tier, policy), tr in trajectories.items():
+        m = tr["model"]
+        a = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, REF_SUBSTEPS)[0]
+        b = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, 2 * REF_SUBSTEPS)[0]
+        tip = np.linalg.norm(m.tip_position(a) - m.tip_position(b), axis=-1).max()
+        body = np.abs(a[:, :3] - b[:, :3]).max()
+        assert tip <= 2e-6 and body <= 2e-6, (tier, policy, tip, body)
+
+
+def test_every_env_step_follows_the_reference(trajectories):
+    """Worst tip and body position error of one env step against the 0.05 ms reference: <= 1 mm."""
+    for (tier, policy), tr in trajectories.items():
+        m = tr["model"]
+        ref = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, REF_SUBSTEPS)[0]
+        tip = np.linalg.norm(m.tip_position(tr["q1"]) - m.tip_position(ref), axis=-1)
+        body = np.linalg.norm(tr["q1"][:, :3] - ref[:, :3], axis=-1)
+        assert tip.max() <= POSITION_BAR and body.max() <= POSITION_BAR, (tier, policy, tip.max(), body.max())
+
+
+def _reference_closest(tr) -> np.ndarray:
+    """Closest approach (steps, K) of each insect (flying straight from its position at the step's start)
+    to the reference tip path, sampled every 0.05 ms."""
+    m = tr["model"]
+    q, qd = tr["q"].copy(), tr["qd"].copy()
+    h = 0.02 / REF_SUBSTEPS
+    best = np.full(tr["alive"].shape, np.inf)
+    tip = m.tip_position(q)
+    for j in range(1, REF_SUBSTEPS + 1):
+        q, qd = m.step(q, qd, tr["tau"], h, 1)
+        new = m.tip_position(q)
+        for s_frac in (0.5, 1.0):  # along the 0.05 ms chords: insects move too
+            t = (j - 1 + s_frac) * h
+            p = tip + s_frac * (new - tip)
+            ins = tr["pos"] + tr["vel"] * t
+            best = np.minimum(best, np.linalg.norm(ins - p[:, None, :], axis=-1))
+        tip = new
+    return best
+
+
+def test_captures_are_decided_on_the_true_tip_path(trajectories):
+    """Every catch has the reference path within capture_radius (+ 1 mm) of the insect, and every insect
+    the reference path brings within capture_radius (- 1 mm) is caught; there were catches to check."""
+    n_caught = 0
+    for (tier, policy), tr in trajectories.items():
+        closest = _reference_closest(tr)
+        caught = tr["alive"] & ~tr["alive1"] & tr["inside1"]  # the others left the arena (lost)
+        r = tr["radius"]
+        assert np.all(closest[caught] <= r + CAPTURE_TOL), (tier, policy, closest[caught].max())
+        must = tr["alive"] & (closest <= r - CAPTURE_TOL)
+        assert np.all(caught[must]), (tier, policy)
+        assert caught.sum() == tr["captures"].sum()
+        n_caught += int(caught.sum())
+    assert n_caught >= 3
+
+
+def test_a_strike_from_rest_near_the_jaw_limit_stops_at_the_limit():
+    """Full-force tongue strike from rest with q6 0.1 mm above its lower limit: the contact is resolved
+    inside the step, so one env step moves the tongue as far as the 0.05 ms reference does."""
+    for tier in TIERS:
+        env = gym.make(f"AmphibianHunt{'' if tier == 'standard' else tier.capitalize()}-v1").unwrapped
+        env.reset(seed=0)
+        s = env.state
+        q = s["q"].copy()
+        q[4] = env.config.creature.q_lower[4] + 1e-4
+        s["q"], s["qd"] = q, 0.0
+        action = np.zeros(7)
+        action[4], action[6] = -1.0, 1.0  # jaw pulled into its lower stop, tongue shot out
+        env.step(action)
+        m = CreatureModel(env.config.creature)
+        ref = m.step(q, np.zeros(7), env.state["tau"], 0.02, REF_SUBSTEPS)[0]
+        assert abs(env.state["q"][4] - env.config.creature.q_lower[4]) < 1e-9  # held on the stop
+        assert np.linalg.norm(m.tip_position(env.state["q"]) - m.tip_position(ref)) <= POSITION_BAR
+        assert 0.0 < env.state["q"][6] < 0.15  # the tongue went out, not to its 15 cm limit in one step
+
+
+def test_energy_is_kept_without_water_damping_or_torque():
+    """Water and joint damping off, tau = 0, limits off, 5 s in env steps of 20 ms (40 substeps): the total
+    energy drifts by at most 1e-4 of the kinetic energy scale."""
+    base = CreatureModel().params
+    m = CreatureModel(base.replace(water_density=0.0, joint_damping=(0.0,) * 7))
+    rng = np.random.default_rng(3)
+    q = rng.uniform(m.q_lower, m.q_upper, (16, 7))
+    qd = rng.normal(scale=[0.3, 0.3, 0.3, 5.0, 0.2, 5.0, 1.0], size=(16, 7))
+    e0 = m.total_energy(q, qd)
+    scale = m.energy(q, qd)[0]
+    worst = 0.0
+    for _ in range(250):
+        q, qd = m.step(q, qd, np.zeros(7), 0.02, 40, water=False, limits=False)
+        worst = max(worst, float(np.max(np.abs(m.total_energy(q, qd) - e0) / scale)))
+    assert worst <= 1e-4
+
+
+def test_velocity_mode_and_the_servo_stay_stable_on_every_tier():
+    for tier in TIERS:
+        env = HuntingEnv(tier, action_mode="velocity")
+        env.reset(seed=1)
+        rng = np.random.default_rng(1)
+        for _ in range(200):
+            obs, r, term, trunc, _ = env.step(rng.uniform(-1, 1, 7))
+            assert np.isfinite(obs).all() and np.isfinite(r)
+            assert np.all(np.abs(env.state["qd"]) < 100.0)
+            if term or trunc:
+                env.reset()
