@@ -4,9 +4,9 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-# `make run`: PPO on the standard tier (TIMESTEPS env steps, about 10 minutes on 2 cores at the default),
+# `make run`: PPO on the standard tier (TIMESTEPS env steps, about 15 minutes on 2 cores at the default),
 # then its evaluation against the servo, random and the committed reference models.
-TIMESTEPS ?= 5000000
+TIMESTEPS ?= 3000000
 EPISODES ?= 200
 RUN_DIR ?= runs/make-run
 REFS := $(wildcard models/ppo-standard.zip models/sac-standard.zip)

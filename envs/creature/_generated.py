@@ -387,7 +387,7 @@ def bias(q, qd, p, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def forward_dynamics(q, qd, tau, p, arm, out):
-    """qdd = D^-1 (tau - C qd - g - B qd) with D += diag(arm); False if D is not positive definite."""
+    """qdd = D^-1 (tau - C qd - g - B qd), D += diag(arm); False if D is not positive definite."""
     q5 = q[3]
     q6 = q[4]
     q7 = q[5]
@@ -554,7 +554,7 @@ def forward_dynamics(q, qd, tau, p, arm, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def forward_dynamics_locked(q, qd, tau, p, arm, lock, out):
-    """qdd = D^-1 (tau - C qd - g - B qd) with D += diag(arm); False if D is not positive definite. Coordinates with lock[i] get qdd_i = 0."""
+    """qdd = D^-1 (tau - C qd - g - B qd), D += diag(arm); False if D is not positive definite. Coordinates with lock[i] get qdd_i = 0."""
     q5 = q[3]
     q6 = q[4]
     q7 = q[5]
@@ -768,7 +768,7 @@ def forward_dynamics_locked(q, qd, tau, p, arm, lock, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def forward_dynamics_wet(q, qd, tau, p, arm, w, out):
-    """qdd = D^-1 (tau - C qd - g - B qd) with D += diag(arm); False if D is not positive definite. Buoyancy and drag included."""
+    """qdd = D^-1 (tau - C qd - g - B qd), D += diag(arm); False if D is not positive definite. Buoyancy and drag included."""
     q1 = q[0]
     q5 = q[3]
     q6 = q[4]
@@ -964,7 +964,7 @@ def forward_dynamics_wet(q, qd, tau, p, arm, w, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def forward_dynamics_wet_locked(q, qd, tau, p, arm, w, lock, out):
-    """qdd = D^-1 (tau - C qd - g - B qd) with D += diag(arm); False if D is not positive definite. Buoyancy and drag included. Coordinates with lock[i] get qdd_i = 0."""
+    """qdd = D^-1 (tau - C qd - g - B qd), D += diag(arm); False if D is not positive definite. Buoyancy and drag included. Coordinates with lock[i] get qdd_i = 0."""
     q1 = q[0]
     q5 = q[3]
     q6 = q[4]

@@ -136,7 +136,7 @@ def _forward_dynamics_kernel(sym: SymbolicDynamics, locked: bool = False, wet: b
     lines = [
         "@numba.njit(cache=True, error_model=\"numpy\")",
         f"def {name}({args}):",
-        f'    """qdd = D^-1 (tau - C qd - g - B qd) with D += diag(arm); False if D is not positive definite.{extra}"""',
+        f'    """qdd = D^-1 (tau - C qd - g - B qd), D += diag(arm); False if D is not positive definite.{extra}"""',
         *body,
     ]
     for i in range(n):

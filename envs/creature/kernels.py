@@ -24,7 +24,7 @@ MAX_STEPS = 100_000  # integrator steps per call before it reports STALLED (neve
 _PD_RTOL = 1e-12  # a Cholesky pivot below this fraction of its diagonal counts as singular
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _all_finite(x: np.ndarray) -> bool:
     for v in x.flat:
         if not math.isfinite(v):
@@ -102,7 +102,7 @@ def water_force(q, qd, p, w, jac, pos, out) -> None:
             out[k] += jac[b, 0, k] * f0 + jac[b, 1, k] * f1 + jac[b, 2, k] * f2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def accel(q, qd, tau, p, arm, w, water, out) -> bool:
     """qdd = D^-1 (tau + Q_water - C qd - g) by the generated sparse LDL^T. False if D is singular."""
     if water:
@@ -110,7 +110,7 @@ def accel(q, qd, tau, p, arm, w, water, out) -> bool:
     return gen.forward_dynamics(q, qd, tau, p, arm, out)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def locked_accel(q, qd, tau, p, arm, w, water, lock, out) -> bool:
     """Acceleration with the coordinates in ``lock`` held still (qdd_i = 0): solves D_ff qdd_f = h_f."""
     any_lock = False
@@ -237,45 +237,35 @@ def _enforce_limits(q, qd, lo, hi, p, arm, D, Minv, e) -> bool:
 
 
 # ---- the integrator: explicit Runge-Kutta steps with joint-limit events located inside each step ----
-# Classical RK4 as a Butcher tableau (stage rows of A, weights B): fixed steps for the env, for
-# `CreatureModel.step` and for the 0.1 ms reference of the convergence tests.
-RK4_A = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 1.0]])
-RK4_B = np.array([1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0])
+# Classical RK4 in fixed steps: the env's, `CreatureModel.step`'s and the convergence tests' reference.
 T_REST = 1e-7  # s: a hop off a limit shorter than this counts as resting on it (error ~ |a| T_REST^2 / 8)
 H_MIN = 1e-9  # s: a step is accepted at this size whatever its error (only ever met at events)
 
 
-@numba.njit(cache=True)
-def _stages(q0, v0, tau, p, arm, w, water, lock, h, A, B, Vs, As, qa, va, q1, v1) -> bool:
-    """One explicit RK step of h for q' = v, v' = a(q, v): As[0] must hold a(q0, v0). Into (q1, v1);
-    Vs/As keep each stage's velocity and acceleration (the error estimate reads them)."""
-    S = B.shape[0]
-    ok = True
+@numba.njit(cache=True, inline="always")
+def _stages(q0, v0, tau, p, arm, w, water, lock, h, k0, k1, k2, k3, qa, va, q1, v1) -> bool:
+    """One classical RK4 step of h for q' = v, v' = a(q, v) into (q1, v1); k0 must hold a(q0, v0). The
+    q-stage slopes are v0, v0 + h/2 k0, v0 + h/2 k1, v0 + h k2 (written out: q' = v needs no evaluation)."""
+    hh = 0.5 * h
     for i in range(N):
-        Vs[0, i] = v0[i]
-    for s in range(1, S):
-        for i in range(N):
-            dq = 0.0
-            dv = 0.0
-            for j in range(s):
-                dq += A[s, j] * Vs[j, i]
-                dv += A[s, j] * As[j, i]
-            qa[i] = q0[i] + h * dq
-            va[i] = v0[i] + h * dv
-            Vs[s, i] = va[i]
-        ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, As[s])
+        qa[i] = q0[i] + hh * v0[i]
+        va[i] = v0[i] + hh * k0[i]
+    ok = locked_accel(qa, va, tau, p, arm, w, water, lock, k1)
     for i in range(N):
-        dq = 0.0
-        dv = 0.0
-        for j in range(S):
-            dq += B[j] * Vs[j, i]
-            dv += B[j] * As[j, i]
-        q1[i] = q0[i] + h * dq
-        v1[i] = v0[i] + h * dv
+        qa[i] = q0[i] + hh * (v0[i] + hh * k0[i])
+        va[i] = v0[i] + hh * k1[i]
+    ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, k2)
+    for i in range(N):
+        qa[i] = q0[i] + h * (v0[i] + hh * k1[i])
+        va[i] = v0[i] + h * k2[i]
+    ok &= locked_accel(qa, va, tau, p, arm, w, water, lock, k3)
+    for i in range(N):
+        q1[i] = q0[i] + h * (v0[i] + h * (k0[i] + k1[i] + k2[i]) / 6.0)
+        v1[i] = v0[i] + h * (k0[i] + 2.0 * k1[i] + 2.0 * k2[i] + k3[i]) / 6.0
     return ok
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def hermite(q0, v0, q1, v1, h, s):
     """Cubic Hermite interpolant of one coordinate at fraction s of a step of h (positions and velocities
     at both ends): the dense output the events and the tip path use."""
@@ -337,10 +327,11 @@ def _first_exit(q0, v0, q1, v1, h, lo, hi) -> float:
 @numba.njit(cache=True)
 def make_work():
     """Scratch of the integrator (allocate once per batch call, reuse for every state):
-    D, Minv, e, Vs, As, qa, va, q0, v0, q1, v1, v_end (the end velocity before any impact), a (the
-    acceleration at the current state), lock, meta (a-is-valid flag)."""
-    return (np.empty((N, N)), np.empty((N, N)), np.empty(N), np.empty((7, N)), np.empty((7, N)), np.empty(N),
-            np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
+    D, Minv, e (impacts), k1, k2, k3, k0 (the RK4 slopes), qa, va (a stage), q0, v0 (the step's start), q1,
+    v1 (its end), v_end (the end velocity before any impact), a (the acceleration at the current state),
+    lock (held coordinates), meta (a-is-valid flag)."""
+    return (np.empty((N, N)), np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
+            np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
             np.zeros(N, dtype=np.bool_), np.zeros(1))
 
 
@@ -378,7 +369,7 @@ def _start_accel(q, v, tau, p, arm, w, water, lo, hi, limits, h, lock, a, work) 
     return ok
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
     """One RK4 step of h seconds from (q, v), in place, tau held. Returns (status, h taken).
 
@@ -386,11 +377,11 @@ def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
     (`_start_accel`); one the step carries past a limit (or to a turning point past it) marks an event: its
     time is found on the step's cubic Hermite interpolant, the step is retaken to that time, the coordinate
     is put on its limit and a plastic impact stops it (`_enforce_limits`). So a contact happens where it
-    happens, not at the end of a step, and the step taken is then shorter than h. work[7:12] afterwards
-    hold the step's start (q0, v0) and end (q1, v_end before any impact) for the caller's dense output;
-    work[12] the acceleration at the new state when work[14][0] says it is valid (no contact changed).
+    happens, not at the end of a step, and the step taken is then shorter than h. work[9], work[10] and
+    work[13] afterwards hold the step's start (q0, v0) and end velocity before any impact (v_end) for the
+    caller's dense output; work[14] the acceleration at the new state when work[16][0] says it is valid.
     """
-    D, Minv, e, Vs, As, qa, va, q0, v0, q1, v1, v_end, a, lock, meta = work
+    D, Minv, e, k1, k2, k3, k0, qa, va, q0, v0, q1, v1, v_end, a, lock, meta = work
     if meta[0] == 0.0:
         if not _start_accel(q, v, tau, p, arm, w, water, lo, hi, limits, h, lock, a, work):
             return SINGULAR, 0.0
@@ -398,9 +389,9 @@ def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
     for i in range(N):
         q0[i] = q[i]
         v0[i] = v[i]
-        As[0, i] = a[i]
+        k0[i] = a[i]
     while True:
-        ok = _stages(q0, v0, tau, p, arm, w, water, lock, h, RK4_A, RK4_B, Vs, As, qa, va, q1, v1)
+        ok = _stages(q0, v0, tau, p, arm, w, water, lock, h, k0, k1, k2, k3, qa, va, q1, v1)
         ok &= locked_accel(q1, v1, tau, p, arm, w, water, lock, a)
         if not ok:
             return SINGULAR, 0.0
@@ -420,7 +411,7 @@ def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
                 held = True
         if not held:
             break
-        if not locked_accel(q0, v0, tau, p, arm, w, water, lock, As[0]):
+        if not locked_accel(q0, v0, tau, p, arm, w, water, lock, k0):
             return SINGULAR, 0.0
     for i in range(N):
         v_end[i] = v1[i]
@@ -428,11 +419,17 @@ def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
     if limits:
         frac = 2.0
         for i in range(N):
-            if not lock[i]:
-                frac = min(frac, _first_exit(q0[i], v0[i], q1[i], v1[i], h, lo[i], hi[i]))
+            if lock[i]:
+                continue
+            # the cubic Hermite strays from its chord by at most 0.0962 |q1 - q0| + 4/27 h (|v0| + |v1|):
+            # well inside the limits, no event to look for
+            reach = 0.0963 * abs(q1[i] - q0[i]) + 0.1482 * h * (abs(v0[i]) + abs(v_end[i]))
+            if min(q0[i], q1[i]) - reach > lo[i] and max(q0[i], q1[i]) + reach < hi[i]:
+                continue
+            frac = min(frac, _first_exit(q0[i], v0[i], q1[i], v1[i], h, lo[i], hi[i]))
         if frac <= 1.0:
             h = max(frac * h, H_MIN)
-            ok = _stages(q0, v0, tau, p, arm, w, water, lock, h, RK4_A, RK4_B, Vs, As, qa, va, q1, v1)
+            ok = _stages(q0, v0, tau, p, arm, w, water, lock, h, k0, k1, k2, k3, qa, va, q1, v1)
             # the coordinates the retaken step brings to (or within rounding of) their limits hit them now
             for i in range(N):
                 span = 1e-9 * (hi[i] - lo[i])
@@ -463,7 +460,7 @@ def integrate_one(q, v, tau, p, arm, w, water, lo, hi, limits, dt, n_sub, work) 
     starts outside its limits is first clamped into them.
     """
     D, Minv, e = work[0], work[1], work[2]
-    meta = work[14]
+    meta = work[16]
     if not (_all_finite(q) and _all_finite(v) and _all_finite(tau)):
         return NONFINITE
     if limits and not _enforce_limits(q, v, lo, hi, p, arm, D, Minv, e):

@@ -252,8 +252,8 @@ def _hunt_physics(q, qd, tau, t_start, duration, h, P, L, p, arm, w, pos, vel, a
     straight pieces of at most PATH_PIECE) is checked against the insects flying at pos + vel t.
     Returns (status, captures)."""
     qa, T, tip_a, tip_b, tip_m = path
-    q0, v0, v_end = work[7], work[8], work[11]
-    work[14][0] = 0.0
+    q0, v0, v_end = work[9], work[10], work[13]
+    work[16][0] = 0.0
     water = P[P_WATER] > 0.5
     radius = P[P_CAPR]
     t = 0.0
