@@ -1,9 +1,8 @@
 """The env's physics is converged: every step along real trajectories is the creature's true motion.
 
 Each env step (40 RK4 substeps of 0.5 ms, contacts located inside them) is re-integrated from the same state
-and torque by `CreatureModel.step` at 0.05 ms, whose own convergence is checked against 0.025 ms (at 0.1 ms
-against 0.05 ms the worst step differs by 5.5e-6 m: contact lift-off is decided at substep starts, a
-second-order error). Trajectories: the servo, uniform random and bang-bang torques, on every tier.
+and torque by `CreatureModel.step` at 0.1 ms, whose own convergence is checked against 0.05 ms.
+Trajectories: the servo, uniform random and bang-bang torques, on every tier.
 Captures are checked against the insects' closest approach to the reference tip path.
 """
 
@@ -18,7 +17,7 @@ from envs.hunt import HuntingEnv
 
 TIERS = ("easy", "standard", "hard")
 POLICIES = ("servo", "random", "bang")
-REF_SUBSTEPS = 400  # 0.05 ms
+REF_SUBSTEPS = 200  # 0.1 ms
 POSITION_BAR = 1e-3  # m per env step, tip and body
 CAPTURE_TOL = 1e-3  # m: the position bar, applied to the capture radius both ways
 
@@ -69,18 +68,18 @@ def trajectories():
 
 
 def test_the_reference_itself_is_converged(trajectories):
-    """0.05 ms against 0.025 ms: the tip and the body agree to 2e-6 m on every recorded step."""
+    """0.1 ms against 0.05 ms: the tip and the body agree to 1e-6 m on every recorded step."""
     for (tier, policy), tr in trajectories.items():
         m = tr["model"]
         a = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, REF_SUBSTEPS)[0]
         b = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, 2 * REF_SUBSTEPS)[0]
         tip = np.linalg.norm(m.tip_position(a) - m.tip_position(b), axis=-1).max()
         body = np.abs(a[:, :3] - b[:, :3]).max()
-        assert tip <= 2e-6 and body <= 2e-6, (tier, policy, tip, body)
+        assert tip <= 1e-6 and body <= 1e-6, (tier, policy, tip, body)
 
 
 def test_every_env_step_follows_the_reference(trajectories):
-    """Worst tip and body position error of one env step against the 0.05 ms reference: <= 1 mm."""
+    """Worst tip and body position error of one env step against the 0.1 ms reference: <= 1 mm."""
     for (tier, policy), tr in trajectories.items():
         m = tr["model"]
         ref = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, REF_SUBSTEPS)[0]
@@ -91,7 +90,7 @@ def test_every_env_step_follows_the_reference(trajectories):
 
 def _reference_closest(tr) -> np.ndarray:
     """Closest approach (steps, K) of each insect (flying straight from its position at the step's start)
-    to the reference tip path, sampled every 0.05 ms."""
+    to the reference tip path, sampled every 0.1 ms."""
     m = tr["model"]
     q, qd = tr["q"].copy(), tr["qd"].copy()
     h = 0.02 / REF_SUBSTEPS
@@ -100,7 +99,7 @@ def _reference_closest(tr) -> np.ndarray:
     for j in range(1, REF_SUBSTEPS + 1):
         q, qd = m.step(q, qd, tr["tau"], h, 1)
         new = m.tip_position(q)
-        for s_frac in (0.5, 1.0):  # along the 0.05 ms chords: insects move too
+        for s_frac in (0.5, 1.0):  # along the 0.1 ms chords: insects move too
             t = (j - 1 + s_frac) * h
             p = tip + s_frac * (new - tip)
             ins = tr["pos"] + tr["vel"] * t
@@ -127,7 +126,7 @@ def test_captures_are_decided_on_the_true_tip_path(trajectories):
 
 def test_a_strike_from_rest_near_the_jaw_limit_stops_at_the_limit():
     """Full-force tongue strike from rest with q6 0.1 mm above its lower limit: the contact is resolved
-    inside the step, so one env step moves the tongue as far as the 0.05 ms reference does."""
+    inside the step, so one env step moves the tongue as far as the 0.1 ms reference does."""
     for tier in TIERS:
         env = gym.make(f"AmphibianHunt{'' if tier == 'standard' else tier.capitalize()}-v1").unwrapped
         env.reset(seed=0)

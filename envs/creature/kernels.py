@@ -239,6 +239,7 @@ def _enforce_limits(q, qd, lo, hi, p, arm, D, Minv, e) -> bool:
 # ---- the integrator: explicit Runge-Kutta steps with joint-limit events located inside each step ----
 # Classical RK4 in fixed steps: the env's, `CreatureModel.step`'s and the convergence tests' reference.
 T_REST = 1e-7  # s: a hop off a limit shorter than this counts as resting on it (error ~ |a| T_REST^2 / 8)
+HELD_FRAC = 1e-3  # a resting coordinate that passes its limit within this fraction of a step is held
 H_MIN = 1e-9  # s: a step is accepted at this size whatever its error (only ever met at events)
 
 
@@ -329,10 +330,11 @@ def make_work():
     """Scratch of the integrator (allocate once per batch call, reuse for every state):
     D, Minv, e (impacts), k1, k2, k3, k0 (the RK4 slopes), qa, va (a stage), q0, v0 (the step's start), q1,
     v1 (its end), v_end (the end velocity before any impact), a (the acceleration at the current state),
-    lock (held coordinates), meta (a-is-valid flag)."""
+    au0 (each held coordinate's outward push when it was held), au1 (scratch), lock (held coordinates),
+    first (held in the first round: pushed out with nothing else held), meta (a-is-valid flag)."""
     return (np.empty((N, N)), np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
             np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
-            np.zeros(N, dtype=np.bool_), np.zeros(1))
+            np.zeros(N), np.zeros(N), np.zeros(N, dtype=np.bool_), np.zeros(N, dtype=np.bool_), np.zeros(1))
 
 
 @numba.njit(cache=True)
@@ -342,14 +344,16 @@ def _start_accel(q, v, tau, p, arm, w, water, lo, hi, limits, h, lock, a, work) 
     coordinate lifts off its limit as soon as its force turns inward)."""
     D, Minv, e = work[0], work[1], work[2]
     t_rest = min(h, T_REST)
+    au0, first = work[15], work[18]
     for i in range(N):
         lock[i] = False
+        first[i] = False
     ok = accel(q, v, tau, p, arm, w, water, a)
     if limits:
         # grow the held set until no free coordinate on a limit is pushed outward (two coupled contacts,
         # such as the jaw at pi with the jaw extension at its stop, are held together, not in turns)
         moving = False
-        for _ in range(N):
+        for rnd in range(N):
             more = False
             for i in range(N):
                 # resting on the limit: moving away so slowly that the push back would undo it within
@@ -358,6 +362,8 @@ def _start_accel(q, v, tau, p, arm, w, water, lo, hi, limits, h, lock, a, work) 
                 if not lock[i] and ((q[i] <= lo[i] and a[i] < 0.0 and 2.0 * v[i] < -a[i] * t_rest)
                                     or (q[i] >= hi[i] and a[i] > 0.0 and 2.0 * v[i] > -a[i] * t_rest)):
                     lock[i] = True
+                    first[i] = rnd == 0
+                    au0[i] = a[i]
                     more = True
                     moving |= v[i] != 0.0
             if not more:
@@ -379,9 +385,9 @@ def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
     is put on its limit and a plastic impact stops it (`_enforce_limits`). So a contact happens where it
     happens, not at the end of a step, and the step taken is then shorter than h. work[9], work[10] and
     work[13] afterwards hold the step's start (q0, v0) and end velocity before any impact (v_end) for the
-    caller's dense output; work[14] the acceleration at the new state when work[16][0] says it is valid.
+    caller's dense output; work[14] the acceleration at the new state when work[19][0] says it is valid.
     """
-    D, Minv, e, k1, k2, k3, k0, qa, va, q0, v0, q1, v1, v_end, a, lock, meta = work
+    D, Minv, e, k1, k2, k3, k0, qa, va, q0, v0, q1, v1, v_end, a, au0, au1, lock, first, meta = work
     if meta[0] == 0.0:
         if not _start_accel(q, v, tau, p, arm, w, water, lo, hi, limits, h, lock, a, work):
             return SINGULAR, 0.0
@@ -406,13 +412,41 @@ def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
         for i in range(N):
             if not lock[i] and ((q0[i] <= lo[i] and v0[i] <= 0.0 and q1[i] < lo[i])
                                 or (q0[i] >= hi[i] and v0[i] >= 0.0 and q1[i] > hi[i])):
+                if _first_exit(q0[i], v0[i], q1[i], v1[i], h, lo[i], hi[i]) > HELD_FRAC:
+                    continue  # it dips inside first and comes back: an ordinary event below
                 lock[i] = True
+                first[i] = False
+                au0[i] = 0.0  # held for this step only: no lift-off to find
                 v0[i] = 0.0
                 held = True
         if not held:
             break
         if not locked_accel(q0, v0, tau, p, arm, w, water, lock, k0):
             return SINGULAR, 0.0
+    if limits:
+        # lift-off inside the step: a held coordinate whose push (the acceleration without holds) turns
+        # inward during the step is released where it turns (linear in time between the step's ends), so
+        # the step is retaken to that time and the next one starts free
+        # (first-round holds against the free acceleration, the others against the one with the first
+        # round held: how each was judged at the start)
+        frac = 2.0
+        for rnd in range(2):
+            any_here = False
+            for i in range(N):
+                any_here |= lock[i] and (first[i] == (rnd == 0)) and au0[i] != 0.0
+            if not any_here:
+                continue
+            ok = accel(q1, v1, tau, p, arm, w, water, au1) if rnd == 0 else locked_accel(
+                q1, v1, tau, p, arm, w, water, first, au1)
+            if not ok:
+                return SINGULAR, 0.0
+            for i in range(N):
+                if lock[i] and (first[i] == (rnd == 0)) and au0[i] != 0.0 and au0[i] * au1[i] <= 0.0:
+                    frac = min(frac, au0[i] / (au0[i] - au1[i]))
+        if frac < 1.0:
+            h = max(frac * h, H_MIN)
+            if not _stages(q0, v0, tau, p, arm, w, water, lock, h, k0, k1, k2, k3, qa, va, q1, v1):
+                return SINGULAR, 0.0
     for i in range(N):
         v_end[i] = v1[i]
     valid = True
@@ -460,7 +494,7 @@ def integrate_one(q, v, tau, p, arm, w, water, lo, hi, limits, dt, n_sub, work) 
     starts outside its limits is first clamped into them.
     """
     D, Minv, e = work[0], work[1], work[2]
-    meta = work[16]
+    meta = work[19]
     if not (_all_finite(q) and _all_finite(v) and _all_finite(tau)):
         return NONFINITE
     if limits and not _enforce_limits(q, v, lo, hi, p, arm, D, Minv, e):

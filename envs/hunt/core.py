@@ -253,7 +253,7 @@ def _hunt_physics(q, qd, tau, t_start, duration, h, P, L, p, arm, w, pos, vel, a
     Returns (status, captures)."""
     qa, T, tip_a, tip_b, tip_m = path
     q0, v0, v_end = work[9], work[10], work[13]
-    work[16][0] = 0.0
+    work[19][0] = 0.0
     water = P[P_WATER] > 0.5
     radius = P[P_CAPR]
     t = 0.0
