@@ -50,6 +50,37 @@ def test_registration_and_make_from_the_package_name():
     assert v.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
 
 
+@pytest.mark.parametrize("how", ["deepcopy", "pickle"])
+def test_a_copied_env_steps_exactly_like_the_original(how):
+    """The copy's own state drives its rewards and termination (it once read a detached stats array)."""
+    import copy
+    import pickle
+
+    env = gym.make("AmphibianHuntEasy-v1")
+    env.reset(seed=5)
+    twin = copy.deepcopy(env) if how == "deepcopy" else pickle.loads(pickle.dumps(env))
+    acts = np.random.default_rng(0).uniform(-1, 1, (40, 7)).astype(np.float32)
+    acts[:, 6] = 1.0  # shoot the tongue: rewards move
+    rewards = []
+    for a in acts:
+        o1, r1, t1, u1, i1 = env.step(a)
+        o2, r2, t2, u2, i2 = twin.step(a)
+        np.testing.assert_array_equal(o1, o2)
+        assert (r1, t1, u1, i1) == (r2, t2, u2, i2)
+        rewards.append(r2)
+    assert len(set(rewards)) > 10  # the copy's rewards really come from its own state
+    env.reset(seed=6)  # the original moves on; the copy does not notice
+    assert twin.unwrapped.state["t"] == 40
+
+
+@pytest.mark.parametrize("name", ["AmphibianHuntEasy", "AmphibianHunt", "AmphibianHuntHard"])
+def test_a_v0_id_names_its_v1(name):
+    """v1 changed the physics (every v0 result is void): a v0 id is a one-line error naming the v1 id."""
+    with pytest.raises(gym.error.DeprecatedEnv) as err:
+        gym.make(f"{name}-v0")
+    assert f"`{name}-v1`" in str(err.value) and "\n" not in str(err.value)
+
+
 def rollout(env, seed, n=60, rng_seed=0):
     obs, _ = env.reset(seed=seed)
     acts = np.random.default_rng(rng_seed).uniform(-1, 1, (n, 7)).astype(np.float32)

@@ -2,9 +2,11 @@
 
 Each env step (40 RK4 substeps of 0.5 ms, contacts located inside them) is re-integrated from the same state
 and torque by `CreatureModel.step` at 0.1 ms, whose own convergence is checked against 0.05 ms.
-Trajectories: the servo, uniform random and bang-bang torques, on every tier.
+Trajectories: the servo, the committed PPO policy, uniform random and bang-bang torques, on every tier.
 Captures are checked against the insects' closest approach to the reference tip path.
 """
+
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -12,20 +14,25 @@ import pytest
 
 import envs  # noqa: F401
 from agents import VisualServoAgent
+from agents.rl import PolicyAgent
 from envs.creature import CreatureModel
 from envs.hunt import HuntingEnv
 
 TIERS = ("easy", "standard", "hard")
-POLICIES = ("servo", "random", "bang")
+POLICIES = ("servo", "ppo", "random", "bang")
+MODELS = Path(__file__).resolve().parents[1] / "models"
 REF_SUBSTEPS = 200  # 0.1 ms
 POSITION_BAR = 1e-3  # m per env step, tip and body
 CAPTURE_TOL = 1e-3  # m: the position bar, applied to the capture radius both ways
 
 
-def _policy(name, env, rng):
+def _policy(name, env, rng, tier):
     if name == "servo":
         agent = VisualServoAgent.from_env(env)
         return lambda obs, start: agent.predict(obs, episode_start=np.array([start]))[0]
+    if name == "ppo":
+        policy = PolicyAgent.load(MODELS / f"ppo-{tier}.zip")
+        return lambda obs, start: policy.predict(obs[None])[0][0]
     if name == "random":
         return lambda obs, start: rng.uniform(-1, 1, 7)
     return lambda obs, start: np.sign(rng.uniform(-1, 1, 7))
@@ -35,7 +42,7 @@ def record(tier: str, policy: str, steps: int, seed: int) -> dict[str, np.ndarra
     """States, torques, insects (at the step's start) and the env's result of every step."""
     env = HuntingEnv(tier)
     rng = np.random.default_rng(seed)
-    act = _policy(policy, env, rng)
+    act = _policy(policy, env, rng, tier)
     obs, _ = env.reset(seed=seed)
     rows = {k: [] for k in ("q", "qd", "tau", "q1", "pos", "vel", "alive", "alive1", "inside1", "captures")}
     start = True

@@ -40,6 +40,11 @@ class HuntBatch:
         self._status = np.zeros(n, dtype=np.int64)
         self.stats = self.S["stats"]  # a view: (n, len(STATS)), refreshed by every step and reset
 
+    def __setstate__(self, state: dict) -> None:
+        """A copy (deepcopy, pickle) gets its own S and the stats view of that S, not a detached array."""
+        self.__dict__.update(state)
+        self.stats = self.S["stats"]
+
     # ------------------------------------------------------------------ spaces
     def observation_space(self) -> gym.Space:
         cfg = self.config

@@ -1,0 +1,31 @@
+"""The committed reference policies load from their path alone and really play."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from agents.evaluation import AgentSpec, evaluate_agent
+from agents.rl import PolicyAgent
+
+MODELS = Path(__file__).resolve().parents[1] / "models"
+NAMES = [f"ppo-{t}" for t in ("easy", "standard", "hard")]  # trained on v1 (SAC: none yet on v1)
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_reference_model_is_committed_with_its_config_and_statistics(name):
+    path = MODELS / f"{name}.zip"
+    assert path.is_file(), f"{path} missing: run benchmarks/train_reference.sh"
+    cfg = yaml.safe_load((MODELS / f"{name}.config.yaml").read_text())
+    assert cfg["algo"] == name.split("-")[0]
+    agent = PolicyAgent.load(path)
+    assert agent.obs_rms is not None  # the VecNormalize statistics were found beside the model
+    obs = np.zeros((3, 88), dtype=np.float32)
+    action, _ = agent.predict(obs)
+    assert action.shape == (3, 7) and np.isfinite(action).all()
+
+
+def test_the_standard_ppo_reference_hunts():
+    row = evaluate_agent(AgentSpec("ppo", "ppo", MODELS / "ppo-standard.zip"), "AmphibianHunt-v1", 16, 4242)
+    assert row["capture_rate"] >= 0.9
