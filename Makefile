@@ -25,7 +25,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(PY) train.py --algo ppo --env AmphibianHunt-v1 --timesteps $(TIMESTEPS) --run-dir $(RUN_DIR)
+	$(PY) train.py --algo ppo --env AmphibianHunt-v1 --timesteps $(TIMESTEPS) --run-dir $(RUN_DIR) --force
 	$(PY) evaluate.py --agents servo,random,ppo=$(RUN_DIR)/model.zip$(REF_AGENTS) --env AmphibianHunt-v1 \
 		--episodes $(EPISODES) --seed 10000 --out reports/make-run
 

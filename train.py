@@ -38,8 +38,8 @@ def _fail(message: str) -> int:
 # single-run flags and their defaults; None in the parser, so --sweep can tell which were given
 RUN_DEFAULTS = {"algo": "ppo", "env": "AmphibianHunt-v1", "seed": 0, "checkpoint_every": 50_000,
                 "eval_every": 50_000, "eval_episodes": 32}
-RUN_ONLY = ("algo", "env", "config", "timesteps", "seed", "n_envs", "resume", "checkpoint_every", "eval_every",
-            "eval_episodes")
+RUN_ONLY = ("algo", "env", "config", "timesteps", "seed", "n_envs", "resume", "force", "checkpoint_every",
+            "eval_every", "eval_episodes")
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -52,6 +52,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--n-envs", type=int, default=None)
     ap.add_argument("--run-dir", default=None, help="default: runs/<algo>-<env>-<seed>")
     ap.add_argument("--resume", default=None, help="a checkpoint zip of an interrupted run")
+    ap.add_argument("--force", action="store_const", const=True, default=None,
+                    help="start afresh in a --run-dir that already holds a run")
     ap.add_argument("--checkpoint-every", type=int, default=None, help="env steps between checkpoints (50000)")
     ap.add_argument("--eval-every", type=int, default=None, help="env steps between evaluations (50000)")
     ap.add_argument("--eval-episodes", type=int, default=None, help="default 32")

@@ -69,6 +69,10 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
             cfg["timesteps"] = args.timesteps
         return cfg, run_dir
     run_dir = Path(args.run_dir or f"runs/{args.algo}-{args.env}-{args.seed}")
+    held = [name for name in ("model.zip", "config.yaml") if (run_dir / name).exists()]
+    if held and not getattr(args, "force", False):
+        raise ConfigError(f"{run_dir} already holds a run ({held[0]}): --resume CHECKPOINT continues it, "
+                          "--force starts afresh over it")
     cfg = run_config(args.algo, args.env, args.seed, args.timesteps, args.config, args.param, args.n_envs,
                      args.checkpoint_every, args.eval_every, args.eval_episodes)
     return cfg, run_dir

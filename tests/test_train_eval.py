@@ -144,6 +144,14 @@ def test_bad_input_is_one_line_and_exit_2(args, needle):
     assert len(out.stderr.strip().splitlines()) == 1 and needle in out.stderr
 
 
+def test_a_finished_run_is_not_overwritten_without_force(ppo_run):
+    before = {f: (ppo_run / f).stat().st_mtime_ns for f in ("model.zip", "config.yaml", "vecnormalize.pkl")}
+    out = cli("train.py", "--algo", "ppo", "--timesteps", "64", "--run-dir", str(ppo_run), *TINY, timeout=120)
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1
+    assert "already holds a run" in out.stderr and "--force" in out.stderr
+    assert {f: (ppo_run / f).stat().st_mtime_ns for f in before} == before
+
+
 def test_a_malformed_config_is_one_line_and_exit_2(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("AmphibianHunt-v1: [unclosed\n")

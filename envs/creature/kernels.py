@@ -388,6 +388,7 @@ def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
     caller's dense output; work[14] the acceleration at the new state when work[19][0] says it is valid.
     """
     D, Minv, e, k1, k2, k3, k0, qa, va, q0, v0, q1, v1, v_end, a, au0, au1, lock, first, meta = work
+    lifted = False
     if meta[0] == 0.0:
         if not _start_accel(q, v, tau, p, arm, w, water, lo, hi, limits, h, lock, a, work):
             return SINGULAR, 0.0
@@ -441,9 +442,12 @@ def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
             if not ok:
                 return SINGULAR, 0.0
             for i in range(N):
-                if lock[i] and (first[i] == (rnd == 0)) and au0[i] != 0.0 and au0[i] * au1[i] <= 0.0:
-                    frac = min(frac, au0[i] / (au0[i] - au1[i]))
-        if frac < 1.0:
+                if lock[i] and (first[i] == (rnd == 0)) and au0[i] != 0.0:
+                    if au0[i] * au1[i] <= 0.0:
+                        frac = min(frac, au0[i] / (au0[i] - au1[i]))
+                    au0[i] = au1[i]  # the push now: what the next step's lift-off check starts from
+        lifted = frac < 1.0
+        if lifted:
             h = max(frac * h, H_MIN)
             if not _stages(q0, v0, tau, p, arm, w, water, lock, h, k0, k1, k2, k3, qa, va, q1, v1):
                 return SINGULAR, 0.0
@@ -477,8 +481,11 @@ def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
             if not ok:
                 return SINGULAR, 0.0
             valid = False
+        # the holds carry over to the next step, with the end's acceleration, unless a coordinate lifted
+        # off (the retaken step's end acceleration is not computed) or was held for this step only
+        valid &= not lifted
         for i in range(N):
-            valid &= not lock[i]  # a held coordinate may lift off: decide again at the next step
+            valid &= not (lock[i] and au0[i] == 0.0)
     for i in range(N):
         q[i] = q1[i]
         v[i] = v1[i]
