@@ -112,9 +112,10 @@ def main(argv: list[str] | None = None) -> int:
             return run_sweep_cli(args)
         if args.address is not None or args.num_cpus is not None:
             raise ConfigError("--address and --num-cpus only apply with --sweep")
-        for key, value in RUN_DEFAULTS.items():
-            if getattr(args, key) is None:
-                setattr(args, key, value)
+        if args.resume is None:  # a resumed run keeps its own; a flag given with --resume must match it
+            for key, value in RUN_DEFAULTS.items():
+                if getattr(args, key) is None:
+                    setattr(args, key, value)
         cfg, run_dir = resolve(args)
         return train(cfg, run_dir, args.resume, progress=not args.no_progress)
     except ConfigError as exc:

@@ -65,6 +65,16 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
         if not cfg_file.is_file():
             raise ConfigError(f"no config.yaml in the checkpoint's run {run_dir}")
         cfg = yaml.safe_load(cfg_file.read_text())
+        for flag in ("algo", "env"):  # a resumed run is the run it was: refuse a change, not ignore it
+            given = getattr(args, flag, None)
+            if given is not None and given != cfg[flag]:
+                raise ConfigError(f"--{flag} {given} differs from the resumed run's {cfg[flag]} ({cfg_file})")
+        from agents.train_callbacks import checkpoint_paths
+
+        stats, _ = checkpoint_paths(ckpt)
+        if cfg["hyperparams"].get("normalize", False) and stats is None:
+            raise ConfigError(f"the checkpoint's VecNormalize statistics are missing beside {ckpt}: resuming "
+                              "would start fresh statistics under a trained policy")
         if args.timesteps is not None:
             cfg["timesteps"] = args.timesteps
         return cfg, run_dir

@@ -152,6 +152,21 @@ def test_a_finished_run_is_not_overwritten_without_force(ppo_run):
     assert {f: (ppo_run / f).stat().st_mtime_ns for f in before} == before
 
 
+def test_resume_refuses_another_env_or_algo_and_missing_statistics(ppo_run, tmp_path):
+    import shutil
+
+    run = tmp_path / "copy"
+    shutil.copytree(ppo_run, run)
+    ckpt = run / "checkpoints" / "rl_model_1024_steps.zip"
+    for flags, needle in ((["--env", "AmphibianHunt-v1"], "--env AmphibianHunt-v1 differs"),
+                          (["--algo", "sac"], "--algo sac differs")):
+        out = cli("train.py", "--resume", str(ckpt), *flags, "--no-progress", timeout=120)
+        assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1 and needle in out.stderr
+    (run / "checkpoints" / "rl_model_vecnormalize_1024_steps.pkl").unlink()
+    out = cli("train.py", "--resume", str(ckpt), "--no-progress", timeout=120)
+    assert out.returncode == 2 and "VecNormalize statistics are missing" in out.stderr
+
+
 def test_a_malformed_config_is_one_line_and_exit_2(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("AmphibianHunt-v1: [unclosed\n")
