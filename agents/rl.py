@@ -125,9 +125,10 @@ class PolicyAgent:
         if not path.is_file():
             raise ConfigError(f"model not found: {path}")
         cfg_path = cls.beside(path, "config.yaml")
-        algo = None
+        algo, cfg = None, {}
         if cfg_path.is_file():
-            algo = (yaml.safe_load(cfg_path.read_text()) or {}).get("algo")
+            cfg = yaml.safe_load(cfg_path.read_text()) or {}
+            algo = cfg.get("algo")
         if algo is None:  # fall back to the file name: ppo-standard.zip
             algo = path.stem.split("-")[0].lower()
         if algo not in ALGOS:
@@ -135,6 +136,9 @@ class PolicyAgent:
         model = ALGOS[algo].load(str(path), device="cpu")
         obs_rms = None
         stats = cls.beside(path, "vecnormalize.pkl")
+        if not stats.is_file() and (cfg.get("hyperparams") or {}).get("normalize", False):
+            raise ConfigError(f"{path} was trained on normalized observations ({cfg_path}) but its VecNormalize "
+                              f"statistics are missing: put {stats.name} beside it")
         if stats.is_file():
             import pickle
 

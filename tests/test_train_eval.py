@@ -167,6 +167,17 @@ def test_resume_refuses_another_env_or_algo_and_missing_statistics(ppo_run, tmp_
     assert out.returncode == 2 and "VecNormalize statistics are missing" in out.stderr
 
 
+def test_a_model_without_its_normalization_statistics_is_refused(tmp_path):
+    import shutil
+
+    for name in ("ppo-easy.zip", "ppo-easy.config.yaml"):  # not ppo-easy.vecnormalize.pkl
+        shutil.copy(ROOT / "models" / name, tmp_path / name)
+    out = cli("evaluate.py", "--agents", f"ppo={tmp_path / 'ppo-easy.zip'}", "--env", "AmphibianHuntEasy-v1",
+              "--episodes", "2", "--out", str(tmp_path / "r"), timeout=120)
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1
+    assert "VecNormalize statistics are missing" in out.stderr
+
+
 def test_a_malformed_config_is_one_line_and_exit_2(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("AmphibianHunt-v1: [unclosed\n")
