@@ -53,6 +53,9 @@ class HuntingEnv(gym.Env):
     of `HuntConfig`, `WorldParams` or `EyeParams` by name.
 
     ## Version History
+    * v1: converged physics (40 RK4 substeps of 0.5 ms, joint-limit contacts located inside them,
+      captures on the integrated tip path), muscle joint damping, one consistent water model
+      (docs/model.md). Every v0 result is void.
     * v0: initial release.
     """
 
