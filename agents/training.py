@@ -200,6 +200,8 @@ def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progre
     in_main = threading.current_thread() is threading.main_thread()
     if in_main:
         previous = signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+        # Ctrl-C stops a run even when it was started with SIGINT ignored (nohup, a background job, some CI)
+        previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         if remaining > 0:
             model.learn(remaining, callback=callbacks, reset_num_timesteps=resume is None,
@@ -212,6 +214,7 @@ def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progre
     finally:
         if in_main:
             signal.signal(signal.SIGTERM, previous)
+            signal.signal(signal.SIGINT, previous_int)
     if status == 0:
         model.save(str(run_dir / "model.zip"))
         if hasattr(model.get_env(), "obs_rms"):

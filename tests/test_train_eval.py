@@ -77,14 +77,21 @@ def test_resume_continues_the_step_counter_and_the_logs(ppo_run, tmp_path):
 
 def test_an_interrupted_run_saves_a_checkpoint_and_resumes(tmp_path):
     run = tmp_path / "interrupted"
+    # started with SIGINT ignored, as a background job or nohup would start it: Ctrl-C must still stop it
     proc = subprocess.Popen([sys.executable, "train.py", "--algo", "ppo", "--timesteps", "10000000", "--run-dir",
                              str(run), *TINY, *ALGO_ARGS["ppo"]], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while time.time() < deadline and not list((run / "checkpoints").glob("rl_model_*_steps.zip")):
-        time.sleep(0.5)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    try:
+        deadline = time.time() + 300  # a fresh checkout compiles the numba kernels first
+        while time.time() < deadline and not list((run / "checkpoints").glob("rl_model_*_steps.zip")):
+            time.sleep(0.5)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:  # never leave the training process running
+            proc.kill()
+            proc.wait()
     assert proc.returncode == 130, err
     assert "resume with --resume" in err
     ckpt = Path(err.strip().split("--resume ")[-1])

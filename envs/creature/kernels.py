@@ -243,7 +243,7 @@ HELD_FRAC = 1e-3  # a resting coordinate that passes its limit within this fract
 H_MIN = 1e-9  # s: a step is accepted at this size whatever its error (only ever met at events)
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def _stages(q0, v0, tau, p, arm, w, water, lock, h, k0, k1, k2, k3, qa, va, q1, v1) -> bool:
     """One classical RK4 step of h for q' = v, v' = a(q, v) into (q1, v1); k0 must hold a(q0, v0). The
     q-stage slopes are v0, v0 + h/2 k0, v0 + h/2 k1, v0 + h k2 (written out: q' = v needs no evaluation)."""
@@ -375,7 +375,7 @@ def _start_accel(q, v, tau, p, arm, w, water, lo, hi, limits, h, lock, a, work) 
     return ok
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
     """One RK4 step of h seconds from (q, v), in place, tau held. Returns (status, h taken).
 
