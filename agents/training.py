@@ -33,21 +33,29 @@ def latest_checkpoint(run_dir: Path, cfg: dict[str, Any] | None = None) -> Path 
     save_checkpoint writes the zip last and atomically; sets that still lack their statistics or replay buffer
     (SB3's own CheckpointCallback is not atomic) are skipped, as is a truncated zip, so a resume never loses them.
     """
-    from agents.train_callbacks import checkpoint_paths
-
     found = []
     for path in (Path(run_dir) / "checkpoints").glob("rl_model_*_steps.zip"):
         m = re.fullmatch(r"rl_model_(\d+)_steps", path.stem)
         if m and zipfile.is_zipfile(path):
             found.append((int(m.group(1)), path))
     for _, path in sorted(found, reverse=True):
-        stats, buffer = checkpoint_paths(path)
-        if cfg is not None and cfg["hyperparams"].get("normalize", False) and stats is None:
-            continue
-        if cfg is not None and cfg["algo"] == "sac" and buffer is None:
-            continue
-        return path
+        if cfg is None or not missing_state(path, cfg):
+            return path
     return None
+
+
+def missing_state(ckpt: Path, cfg: dict[str, Any]) -> list[str]:
+    """What a checkpoint of the run ``cfg`` lacks beside it: its VecNormalize statistics (a normalized run)
+    and its replay buffer (SAC)."""
+    from agents.train_callbacks import checkpoint_paths
+
+    stats, buffer = checkpoint_paths(ckpt)
+    missing = []
+    if cfg["hyperparams"].get("normalize", False) and stats is None:
+        missing.append("VecNormalize statistics")
+    if cfg["algo"] == "sac" and buffer is None:
+        missing.append("replay buffer")
+    return missing
 
 
 def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
@@ -69,10 +77,7 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
             given = getattr(args, flag, None)
             if given is not None and given != cfg[flag]:
                 raise ConfigError(f"--{flag} {given} differs from the resumed run's {cfg[flag]} ({cfg_file})")
-        from agents.train_callbacks import checkpoint_paths
-
-        stats, _ = checkpoint_paths(ckpt)
-        if cfg["hyperparams"].get("normalize", False) and stats is None:
+        if "VecNormalize statistics" in missing_state(ckpt, cfg):
             raise ConfigError(f"the checkpoint's VecNormalize statistics are missing beside {ckpt}: resuming "
                               "would start fresh statistics under a trained policy")
         if args.timesteps is not None:

@@ -117,7 +117,7 @@ def _forward_dynamics_kernel(sym: SymbolicDynamics, locked: bool = False, wet: b
     generation time, so the generated solve does only the arithmetic this robot needs. ``locked`` emits
     the variant that holds the coordinates flagged in ``lock`` still: their rows and columns of D become
     the identity and their right-hand side zero, so the same solve gives the reduced system's answer.
-    ``wet`` adds buoyancy and drag (parameters w (3, n_masses)) into the same common subexpressions.
+    ``wet`` adds buoyancy and drag (parameters w (4, n_masses)) into the same common subexpressions.
     """
     n = len(sym.q)
     bias, inputs = bias_expr(sym)

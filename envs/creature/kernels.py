@@ -124,17 +124,6 @@ def locked_accel(q, qd, tau, p, arm, w, water, lock, out) -> bool:
 
 
 @numba.njit(cache=True)
-def kinetic_potential(q, qd, p, arm, w, water, pos):
-    """(kinetic, potential) energy in J; the potential includes buoyancy's when water is on."""
-    kin, pot = gen.energy(q, qd, p, arm, w)
-    if not water:  # take buoyancy's potential back out
-        gen.mass_positions(q, p, pos)
-        for b in range(NM):
-            pot += w[0, b] * submerged_height(pos[b, 2], w[3, b])
-    return kin, pot
-
-
-@numba.njit(cache=True)
 def forward_dynamics_one(q, qd, tau, theta):
     """Single-state rigid-body fast path: few arguments, since numba's dispatch costs ~0.15 us each."""
     if not (_all_finite(q) and _all_finite(qd) and _all_finite(tau)):
@@ -240,7 +229,7 @@ def _enforce_limits(q, qd, lo, hi, p, arm, D, Minv, e) -> bool:
 # Classical RK4 in fixed steps: the env's, `CreatureModel.step`'s and the convergence tests' reference.
 T_REST = 1e-7  # s: a hop off a limit shorter than this counts as resting on it (error ~ |a| T_REST^2 / 8)
 HELD_FRAC = 1e-3  # a resting coordinate that passes its limit within this fraction of a step is held
-H_MIN = 1e-9  # s: a step is accepted at this size whatever its error (only ever met at events)
+H_MIN = 1e-9  # s: the shortest step an event or a lift-off may cut a step down to
 
 
 @numba.njit(cache=True)
@@ -325,6 +314,11 @@ def _first_exit(q0, v0, q1, v1, h, lo, hi) -> float:
     return first
 
 
+# slots of `make_work` that callers read: the step's start (q0, v0), its end velocity before any impact,
+# and the flag saying the acceleration at the current state carries over (0.0: compute it afresh)
+WORK_Q0, WORK_V0, WORK_V_END, WORK_META = 9, 10, 13, 19
+
+
 @numba.njit(cache=True)
 def make_work():
     """Scratch of the integrator (allocate once per batch call, reuse for every state):
@@ -340,8 +334,9 @@ def make_work():
 @numba.njit(cache=True)
 def _start_accel(q, v, tau, p, arm, w, water, lo, hi, limits, h, lock, a, work) -> bool:
     """The acceleration at (q, v), with the coordinates that sit on a limit and are pushed outward held
-    there (their rows and columns drop out of D qdd = h: an active-set solve, redone every step so a
-    coordinate lifts off its limit as soon as its force turns inward)."""
+    there (their rows and columns drop out of D qdd = h: an active-set solve). Run when no valid
+    acceleration carries over (a control period's start, after an event, a lift-off or a one-step hold);
+    `advance` keeps the holds in between and finds lift-off inside its step."""
     D, Minv, e = work[0], work[1], work[2]
     t_rest = min(h, T_REST)
     au0, first = work[15], work[18]
@@ -383,9 +378,9 @@ def advance(q, v, tau, p, arm, w, water, lo, hi, limits, h, work):
     (`_start_accel`); one the step carries past a limit (or to a turning point past it) marks an event: its
     time is found on the step's cubic Hermite interpolant, the step is retaken to that time, the coordinate
     is put on its limit and a plastic impact stops it (`_enforce_limits`). So a contact happens where it
-    happens, not at the end of a step, and the step taken is then shorter than h. work[9], work[10] and
-    work[13] afterwards hold the step's start (q0, v0) and end velocity before any impact (v_end) for the
-    caller's dense output; work[14] the acceleration at the new state when work[19][0] says it is valid.
+    happens, not at the end of a step, and the step taken is then shorter than h. work[WORK_Q0],
+    work[WORK_V0] and work[WORK_V_END] afterwards hold the step's start and end velocity before any impact
+    for the caller's dense output; a caller starts a new interval with work[WORK_META][0] = 0.0.
     """
     D, Minv, e, k1, k2, k3, k0, qa, va, q0, v0, q1, v1, v_end, a, au0, au1, lock, first, meta = work
     lifted = False
@@ -501,7 +496,7 @@ def integrate_one(q, v, tau, p, arm, w, water, lo, hi, limits, dt, n_sub, work) 
     starts outside its limits is first clamped into them.
     """
     D, Minv, e = work[0], work[1], work[2]
-    meta = work[19]
+    meta = work[WORK_META]
     if not (_all_finite(q) and _all_finite(v) and _all_finite(tau)):
         return NONFINITE
     if limits and not _enforce_limits(q, v, lo, hi, p, arm, D, Minv, e):

@@ -4,8 +4,8 @@ State lives in a numpy structured array (one record per env, see `state_dtype`);
 arrays built once per config (`pack`). `step` advances every env by one control period: action ->
 generalized force (torque mode, or velocity mode's computed-torque loop on D, C, g), physics
 (`envs.creature.kernels.advance`: `HuntConfig.physics_substeps` RK4 steps, contacts located inside them)
-with captures along the
-integrated tip path (`envs.world.insects.capture_segment`), insects (`envs.world.insects.move_one`), eyes
+with captures along the integrated tip path (`envs.world.insects.capture_segment`), insects
+(`envs.world.insects.move_one`), eyes
 (`envs.world.measure.measure_one`), rewards and the observation. Random draws never happen here: the
 caller passes each env's pixel noise, drawn from that env's own Generator.
 """
@@ -251,9 +251,9 @@ def _hunt_physics(q, qd, tau, t_start, duration, h, P, L, p, arm, w, pos, vel, a
     steps of at most h, and catch along the way: every step's tip path (its Hermite dense output, in
     straight pieces of at most PATH_PIECE) is checked against the insects flying at pos + vel t.
     Returns (status, captures)."""
-    qa, T, tip_a, tip_b, tip_m = path
-    q0, v0, v_end = work[9], work[10], work[13]
-    work[19][0] = 0.0
+    qa, T, tip_a, tip_b, tip_m, tip_e = path
+    q0, v0, v_end = work[CK.WORK_Q0], work[CK.WORK_V0], work[CK.WORK_V_END]
+    work[CK.WORK_META][0] = 0.0
     water = P[P_WATER] > 0.5
     radius = P[P_CAPR]
     t = 0.0
@@ -271,18 +271,17 @@ def _hunt_physics(q, qd, tau, t_start, duration, h, P, L, p, arm, w, pos, vel, a
         length = 0.0
         length2 = 0.0
         for i in range(3):
+            tip_e[i] = T[i, 3]
             length += (tip_m[i] - tip_a[i]) ** 2
-            length2 += (T[i, 3] - tip_m[i]) ** 2
+            length2 += (tip_e[i] - tip_m[i]) ** 2
         pieces = 1 + int((math.sqrt(length) + math.sqrt(length2)) / PATH_PIECE)
         ta = t_start + t
         for j in range(1, pieces + 1):
             if j == pieces:
                 for i in range(3):
-                    tip_b[i] = T[i, 3]
+                    tip_b[i] = tip_e[i]
             else:
                 _tip_at(q0, v0, q, v_end, taken, j / pieces, p, qa, T, tip_b)
-                if j == pieces - 1:
-                    gen.fk(q, p, T)
             tb = t_start + t + taken * j / pieces
             n += capture_segment(pos, vel, alive, ta, tb, tip_a, tip_b, radius, caught)
             ta = tb
@@ -298,7 +297,7 @@ PATH_PIECE = 0.002  # m: longest straight piece of the tip path that capture che
 @numba.njit(cache=True)
 def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -> int:
     """One env's control period (see `step`). Returns a creature-kernel status."""
-    D, h, tau, q_old, T, eyes, pos_buf, tip_old, lost, caught, closest, jac, path = scratch
+    D, h, tau, q_old, T, eyes, pos_buf, lost, caught, jac, path = scratch
     K = noise.shape[0]
     dt = P[P_DT]
     # work on contiguous copies: numba types record fields as any-layout arrays, which cost more in the
@@ -387,9 +386,8 @@ def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -
 @numba.njit(cache=True)
 def _scratch(K):
     return (np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), np.empty((4, 4)), np.empty((2, 3)),
-            np.empty((2, 3)), np.empty(3), np.empty(K, dtype=np.bool_), np.empty(K, dtype=np.bool_),
-            np.empty(K), np.empty((CK.NM, 3, N)),
-            (np.empty(N), np.empty((4, 4)), np.empty(3), np.empty(3), np.empty(3)))
+            np.empty((2, 3)), np.empty(K, dtype=np.bool_), np.empty(K, dtype=np.bool_), np.empty((CK.NM, 3, N)),
+            (np.empty(N), np.empty((4, 4)), np.empty(3), np.empty(3), np.empty(3), np.empty(3)))
 
 
 @numba.njit(cache=True)
