@@ -68,27 +68,41 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=None, help="default: 200 (with --sweep: the sweep file's)")
     ap.add_argument("--seed", type=int, default=None, help="first episode seed; default 10000 (or the sweep's)")
     ap.add_argument("--out", default=None, help="default: reports/latest (with --sweep: reports/sweep-NAME)")
-    ap.add_argument("--video", action="store_true")
+    ap.add_argument("--video", action="store_true",
+                    help="also write a GIF of one episode per agent (the first env, seed --seed): every second "
+                         "step to the episode's end, played at real time")
+    ap.add_argument("--env-kwargs", nargs="+", default=None, metavar="NAME=VALUE",
+                    help="env settings for every agent, e.g. obs_mode=pixels action_mode=velocity (a model "
+                         "otherwise gets the ones its run was trained with, from its config)")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bar (episodes done per agent)")
     ap.add_argument("--sweep", default=None, metavar="SWEEP_DIR", help="report across a sweep's seeds")
     args = ap.parse_args(argv)
     from agents.evaluation import evaluate_agent, headline_table, parse_agents, write_report, write_video
-    from agents.rl import ConfigError
+    from agents.rl import ConfigError, parse_env_kwargs
 
     try:
         if args.episodes is not None and args.episodes < 1:
             raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
+        if args.seed is not None and not 0 <= args.seed <= 2**32 - 1 - (args.episodes or 200):
+            raise ConfigError(f"--seed must be in [0, 2**32 - 1 - episodes], got {args.seed}")
+        if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
+            raise ConfigError(f"--out {args.out} is a file, not a folder")
         if args.sweep is not None:
-            if args.video:
-                raise ConfigError("--video does not apply with --sweep")
+            if args.video or args.env_kwargs:
+                raise ConfigError(f"{'--video' if args.video else '--env-kwargs'} does not apply with --sweep")
             return evaluate_sweep_cli(args)
         specs = parse_agents(args.agents if args.agents is not None else "servo,random")
         env_ids = _env_ids(args.env) or ["AmphibianHunt-v1"]
         episodes = args.episodes or 200
         seed = 10000 if args.seed is None else args.seed
         out = Path(args.out or "reports/latest")
-        rows = [evaluate_agent(s, e, episodes, seed) for e in env_ids for s in specs]
+        env_kwargs = {}
+        for e in env_ids:
+            env_kwargs = parse_env_kwargs(args.env_kwargs, e)
+        rows = [evaluate_agent(s, e, episodes, seed, env_kwargs, progress=not args.no_progress)
+                for e in env_ids for s in specs]
         out.mkdir(parents=True, exist_ok=True)
-        videos = [write_video(s, env_ids[0], seed, out) for s in specs] if args.video else []
+        videos = [write_video(s, env_ids[0], seed, out, env_kwargs) for s in specs] if args.video else []
         write_report(rows, specs, out, seed, episodes, videos)
     except ConfigError as exc:
         print(f"evaluate.py: error: {exc}", file=sys.stderr)
@@ -99,4 +113,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:  # Ctrl-C, also during the imports: one line, no traceback
+        print("evaluate.py: interrupted", file=sys.stderr)
+        sys.exit(130)

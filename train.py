@@ -36,10 +36,9 @@ def _fail(message: str) -> int:
 
 
 # single-run flags and their defaults; None in the parser, so --sweep can tell which were given
-RUN_DEFAULTS = {"algo": "ppo", "env": "AmphibianHunt-v1", "seed": 0, "checkpoint_every": 50_000,
-                "eval_every": 50_000, "eval_episodes": 32}
+RUN_DEFAULTS = {"algo": "ppo", "env": "AmphibianHunt-v1", "seed": 0, "eval_episodes": 32}
 RUN_ONLY = ("algo", "env", "config", "timesteps", "seed", "n_envs", "resume", "force", "checkpoint_every",
-            "eval_every", "eval_episodes")
+            "eval_every", "eval_episodes", "env_kwargs", "threads")
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -54,8 +53,16 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--resume", default=None, help="a checkpoint zip of an interrupted run")
     ap.add_argument("--force", action="store_const", const=True, default=None,
                     help="start afresh in a --run-dir that already holds a run")
-    ap.add_argument("--checkpoint-every", type=int, default=None, help="env steps between checkpoints (50000)")
-    ap.add_argument("--eval-every", type=int, default=None, help="env steps between evaluations (50000)")
+    ap.add_argument("--checkpoint-every", type=int, default=None,
+                    help="env steps between checkpoints (default 50000, or timesteps / 4 for a shorter run)")
+    ap.add_argument("--eval-every", type=int, default=None,
+                    help="env steps between evaluations (default 50000, or timesteps / 4 for a shorter run)")
+    ap.add_argument("--env-kwargs", nargs="+", default=None, metavar="NAME=VALUE",
+                    help="env settings, e.g. obs_mode=pixels action_mode=velocity (saved in config.yaml; "
+                         "evaluate.py uses them for this model)")
+    ap.add_argument("--threads", type=int, default=None,
+                    help="torch intra-op threads (default 1: the learner's small networks gain nothing from more "
+                         "on a few cores, and more starve the env's numba threads); recorded in config.yaml")
     ap.add_argument("--eval-episodes", type=int, default=None, help="default 32")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     ap.add_argument("--sweep", default=None, metavar="SWEEP_YAML",
@@ -102,8 +109,36 @@ def run_sweep_cli(args: argparse.Namespace) -> int:
     return 0 if not summary["failed"] else 1
 
 
+def set_threads(threads: int | None) -> None:
+    """torch's thread pools from --threads (default 1), set before torch is imported (OMP reads its variable
+    once); numba keeps one thread per core (the native vector env's chunks of >= 64 envs use them)."""
+    import os
+
+    if threads is not None and threads < 1:
+        raise SystemExit(_fail(f"--threads must be >= 1, got {threads}"))
+    n = str(threads or 1)
+    os.environ["OMP_NUM_THREADS"] = n
+    os.environ["MKL_NUM_THREADS"] = n
+
+
+def thread_settings(torch_threads: int | None) -> dict[str, int]:
+    """Apply and return the run's threads: torch intra-op (default 1) and numba's (one per core)."""
+    import numba
+    import torch
+
+    torch.set_num_threads(int(torch_threads or 1))
+    return {"torch": torch.get_num_threads(), "numba": numba.get_num_threads()}
+
+
+def _terminated(*_: object) -> None:
+    print("train.py: terminated (SIGTERM) before training started", file=sys.stderr)
+    raise SystemExit(143)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
+    if args.sweep is None:
+        set_threads(args.threads)
     from agents.rl import ConfigError
     from agents.training import resolve, train
 
@@ -117,10 +152,22 @@ def main(argv: list[str] | None = None) -> int:
                 if getattr(args, key) is None:
                     setattr(args, key, value)
         cfg, run_dir = resolve(args)
+        cfg["threads"] = thread_settings(args.threads or (cfg.get("threads") or {}).get("torch"))
         return train(cfg, run_dir, args.resume, progress=not args.no_progress)
     except ConfigError as exc:
         return _fail(str(exc))
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    import signal
+
+    # Ctrl-C stops it even when started with SIGINT ignored (nohup, a background job, some CI), and SIGTERM
+    # (kill, a scheduler) ends it like Ctrl-C with a checkpoint but exit code 143; before training starts
+    # either one ends it with one line, no traceback from the middle of an import
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, _terminated)
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:
+        print("train.py: interrupted before training started", file=sys.stderr)
+        sys.exit(130)

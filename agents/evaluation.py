@@ -8,7 +8,7 @@ every agent meets the same insects, and a given seed gives the same report.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -16,9 +16,10 @@ import gymnasium as gym
 import numpy as np
 
 import envs  # noqa: F401
+from envs.creature.params import N_DOF
 from envs.hunt import SCENARIOS
 
-from .rl import TIER_OF, ConfigError, PolicyAgent
+from .rl import ALGOS, TIER_OF, ConfigError, PolicyAgent, model_algo, model_config
 from .servo import VisualServoAgent
 from .stats import mean, stratified_bootstrap_ci
 
@@ -33,41 +34,60 @@ class RandomAgent:
 
     def predict(self, obs, state=None, episode_start=None, deterministic=True):
         n = obs.shape[0] if obs.ndim > 1 else 1
-        a = self.rng.uniform(-1, 1, (n, 7)).astype(np.float32)
+        a = self.rng.uniform(-1, 1, (n, N_DOF)).astype(np.float32)
         return (a if obs.ndim > 1 else a[0]), state
 
 
 @dataclass
 class AgentSpec:
-    name: str
-    kind: str  # servo, random, ppo, sac
+    name: str  # unique in a report: servo, random, ppo:ppo-standard, ppo:run-a/model
+    kind: str  # servo, random, ppo, sac (for a model: the algorithm that wrote it)
     path: Path | None = None
+    env_kwargs: dict[str, Any] = field(default_factory=dict)  # a model's obs/action modes (its run config)
 
 
 def parse_agents(text: str) -> list[AgentSpec]:
+    """``servo,random,ppo=PATH,sac=PATH``: each agent once, each model under the algorithm that wrote it
+    (read from its config or zip) and a name unique in the report (the run dir joins the file name when two
+    models share one)."""
     specs = []
     for item in [t.strip() for t in text.split(",") if t.strip()]:
         if item in ("servo", "random"):
             specs.append(AgentSpec(item, item))
             continue
         kind, sep, path = item.partition("=")
-        if not sep or kind not in ("ppo", "sac"):
-            raise ConfigError(f"unknown agent {item!r}; use servo, random, ppo=PATH or sac=PATH")
+        if not sep or kind not in ALGOS:
+            raise ConfigError(f"unknown agent {item!r}; use servo, random or ALGO=PATH with ALGO one of "
+                              f"{sorted(ALGOS)}")
         p = Path(path)
-        if not p.is_file():
-            raise ConfigError(f"model not found: {p}")
-        specs.append(AgentSpec(f"{kind}:{p.stem}", kind, p))
+        cfg = model_config(p)
+        algo = model_algo(p, cfg)
+        if algo != kind:
+            raise ConfigError(f"{item}: {p} is a {algo} model, not {kind} (write {algo}={p})")
+        specs.append(AgentSpec(f"{kind}:{p.stem}", kind, p, dict(cfg.get("env_kwargs") or {})))
     if not specs:
         raise ConfigError("no agents given")
+    shared = {s.name for s in specs if s.path is not None and sum(t.name == s.name for t in specs) > 1}
+    seen: dict[str, AgentSpec] = {}
+    for spec in specs:
+        if spec.name in shared:
+            spec.name = f"{spec.kind}:{spec.path.resolve().parent.name}/{spec.path.stem}"
+        if spec.name in seen:
+            raise ConfigError(f"agent {spec.name} is given twice" + (
+                f" ({spec.path})" if spec.path is not None else ""))
+        seen[spec.name] = spec
     return specs
 
 
-def make_agent(spec: AgentSpec, env: Any, seed: int):
+def make_agent(spec: AgentSpec, env: Any, seed: int, env_id: str = ""):
     if spec.kind == "servo":
         return VisualServoAgent.from_env(env)
     if spec.kind == "random":
         return RandomAgent(seed)
-    return PolicyAgent.load(spec.path)
+    agent = PolicyAgent.load(spec.path)
+    if hasattr(env, "single_observation_space"):
+        agent.check_spaces(env, f"{spec.name} ({spec.path})", env_id)
+    return agent
 
 
 def bootstrap_ci(x: np.ndarray, seed: int, n: int = 10_000) -> list[float]:
@@ -75,10 +95,23 @@ def bootstrap_ci(x: np.ndarray, seed: int, n: int = 10_000) -> list[float]:
     return list(stratified_bootstrap_ci([x], mean, reps=n, seed=seed)[1:])
 
 
-def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int) -> dict[str, Any]:
+def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_kwargs: dict[str, Any] | None = None,
+                   progress: bool = False) -> dict[str, Any]:
+    """One agent's row on ``episodes`` envs seeded seed, seed+1, ...; ``env_kwargs`` (evaluate.py --env-kwargs)
+    override the model's own (its run config's obs_mode, action_mode); ``progress`` shows a bar of finished
+    episodes on stderr."""
     max_steps = SCENARIOS[TIER_OF[env_id]]["max_episode_steps"]
-    env = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point")
-    agent = make_agent(spec, env, seed)
+    kwargs = {**spec.env_kwargs, **(env_kwargs or {})}
+    try:
+        env = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point", **kwargs)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"env kwargs {kwargs} for {env_id}: {exc}") from exc
+    agent = make_agent(spec, env, seed, env_id)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=episodes, desc=f"{spec.name} on {env_id}", unit="ep", leave=False)
     obs, _ = env.reset(seed=seed)
     start = np.ones(episodes, dtype=bool)
     done = np.zeros(episodes, dtype=bool)
@@ -97,12 +130,17 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int) -> di
             fc = info["first_capture_step"][ended]
             first[ended] = np.where(fc >= 0, fc * env.config.control_dt, np.nan)
             done |= ended
+            if bar is not None:
+                bar.update(int(ended.sum()))
         if done.all():
             break
     env.close()
+    if bar is not None:
+        bar.close()
     caught = ~np.isnan(first)
     return {
-        "agent": spec.name, "env": env_id, "episodes": episodes, "capture_rate": float(rate.mean()),
+        "agent": spec.name, "algo": spec.kind, "model": None if spec.path is None else str(spec.path),
+        "env_kwargs": kwargs, "env": env_id, "episodes": episodes, "capture_rate": float(rate.mean()),
         "capture_rate_ci95": bootstrap_ci(rate, seed), "success_rate": float(success.mean()),
         "mean_time_to_first_capture_s": float(first[caught].mean()) if caught.any() else None,
         "mean_energy": float(energy.mean()), "mean_return": float(ret.mean()),
@@ -144,15 +182,19 @@ def learning_curve(model_path: Path) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 def write_plots(rows: list[dict[str, Any]], specs: list[AgentSpec], out: Path) -> list[str]:
+    """capture_rate.png (bars with their value written on them, so a zero bar still shows), time_to_capture.png
+    (integer episode counts; agents without a catch named in the plot) and learning_curves.png (the models'
+    training curves; a model without a logged curve is named, not dropped). Legends sit outside the axes."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     names = []
     env_ids = list(dict.fromkeys(r["env"] for r in rows))
     agents = list(dict.fromkeys(r["agent"] for r in rows))
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(8, 4))
     width = 0.8 / max(len(agents), 1)
     for i, a in enumerate(agents):
         xs, ys, err = [], [], [[], []]
@@ -163,36 +205,48 @@ def write_plots(rows: list[dict[str, Any]], specs: list[AgentSpec], out: Path) -
                 ys.append(r["capture_rate"])
                 err[0].append(r["capture_rate"] - r["capture_rate_ci95"][0])
                 err[1].append(r["capture_rate_ci95"][1] - r["capture_rate"])
-        ax.bar(xs, ys, width, yerr=err, capsize=3, label=a)
+        bars = ax.bar(xs, ys, width, yerr=err, capsize=3, label=a, edgecolor="black", linewidth=0.5)
+        ax.bar_label(bars, fmt="%.2f", fontsize=7, padding=2)
     ax.set_xticks([j + 0.4 - width / 2 for j in range(len(env_ids))], env_ids)
     ax.set_ylabel("capture rate (95% CI)")
-    ax.set_ylim(0, 1.05)
-    ax.legend(fontsize=8)
+    ax.set_ylim(0, 1.12)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(out / "capture_rate.png", dpi=100)
     plt.close(fig)
     names.append("capture_rate.png")
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(8, 4))
     for r in rows:
         if r["times_to_first_capture_s"]:
             ax.hist(r["times_to_first_capture_s"], bins=20, histtype="step", label=f"{r['agent']} {r['env']}")
+    none = [f"{r['agent']} on {r['env']}" for r in rows if not r["times_to_first_capture_s"]]
+    if none:
+        ax.text(0.98, 0.97, "no catch: " + "; ".join(none), transform=ax.transAxes, ha="right", va="top",
+                fontsize=7, wrap=True)
     ax.set_xlabel("time to first capture (s)")
     ax.set_ylabel("episodes")
-    if ax.has_data():
-        ax.legend(fontsize=7)
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(out / "time_to_capture.png", dpi=100)
     plt.close(fig)
     names.append("time_to_capture.png")
-    curves = [(s.name, learning_curve(s.path)) for s in specs if s.path is not None]
-    curves = [(n, c) for n, c in curves if c is not None]
-    if curves:
-        fig, ax = plt.subplots(figsize=(7, 4))
-        for n, (steps, vals) in curves:
-            ax.plot(steps, vals, label=n)
+    models = [s for s in specs if s.path is not None]
+    if models:
+        curves = [(s.name, learning_curve(s.path)) for s in models]
+        fig, ax = plt.subplots(figsize=(8, 4))
+        for n, c in curves:
+            if c is not None:
+                ax.plot(c[0], c[1], label=n, marker="." if len(c[0]) < 20 else None)
+        missing = [n for n, c in curves if c is None]
+        if missing:
+            ax.text(0.02, 0.97, "no training curve logged: " + ", ".join(missing), transform=ax.transAxes,
+                    va="top", fontsize=7)
         ax.set_xlabel("env steps")
         ax.set_ylabel("training capture rate")
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.tight_layout()
         fig.savefig(out / "learning_curves.png", dpi=100)
         plt.close(fig)
@@ -200,26 +254,29 @@ def write_plots(rows: list[dict[str, Any]], specs: list[AgentSpec], out: Path) -
     return names
 
 
-def write_video(spec: AgentSpec, env_id: str, seed: int, out: Path, max_frames: int = 250) -> Path:
-    """A GIF of one episode (every second step) of ``spec`` on ``env_id``."""
+def write_video(spec: AgentSpec, env_id: str, seed: int, out: Path, env_kwargs: dict[str, Any] | None = None,
+                every: int = 2) -> Path:
+    """A GIF of one whole episode of ``spec`` on ``env_id``: every ``every``-th step to its end, played at
+    real time (each frame lasts ``every`` control periods)."""
     from PIL import Image
 
-    env = gym.make(env_id, render_mode="rgb_array")
+    env = gym.make(env_id, render_mode="rgb_array", **{**spec.env_kwargs, **(env_kwargs or {})})
     agent = make_agent(spec, env, seed)
     obs, _ = env.reset(seed=seed)
-    frames, start = [], True
+    frames, start = [Image.fromarray(env.render())], True
     for t in range(SCENARIOS[TIER_OF[env_id]]["max_episode_steps"]):
-        batched = obs[None] if not isinstance(obs, dict) else obs
+        batched = {k: v[None] for k, v in obs.items()} if isinstance(obs, dict) else obs[None]
         action, _ = agent.predict(batched, episode_start=np.array([start]))
-        obs, _, term, trunc, _ = env.step(np.asarray(action).reshape(-1)[:7])
+        obs, _, term, trunc, _ = env.step(np.asarray(action).reshape(-1)[:N_DOF])
         start = False
-        if t % 2 == 0 and len(frames) < max_frames:
+        if (t + 1) % every == 0 or term or trunc:
             frames.append(Image.fromarray(env.render()))
         if term or trunc:
             break
+    ms = round(1000 * every * env.unwrapped.config.control_dt)
     env.close()
-    path = out / f"video-{spec.name.replace(':', '_')}.gif"
-    frames[0].save(path, save_all=True, append_images=frames[1:], duration=40, loop=0)
+    path = out / f"video-{spec.name.replace(':', '_').replace('/', '_')}.gif"
+    frames[0].save(path, save_all=True, append_images=frames[1:], duration=ms, loop=0)
     return path
 
 
@@ -227,7 +284,9 @@ def write_report(rows: list[dict[str, Any]], specs: list[AgentSpec], out: Path, 
                  videos: list[Path]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     data = {"results": rows, "seed": seed, "episodes": episodes,
-            "agents": [s.name for s in specs], "envs": list(dict.fromkeys(r["env"] for r in rows))}
+            "agents": [s.name for s in specs],
+            "models": {s.name: str(s.path) for s in specs if s.path is not None},
+            "envs": list(dict.fromkeys(r["env"] for r in rows))}
     (out / "report.json").write_text(json.dumps(data, indent=2))
     plots = write_plots(rows, specs, out)
     md = [f"# AmphibianHunt evaluation\n\n{episodes} episodes per agent and env, seeds {seed}..{seed + episodes - 1}."

@@ -65,9 +65,12 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
     from agents.rl import ConfigError
 
     if args.resume is not None:
+        from agents.rl import model_algo
+
         ckpt = Path(args.resume)
         if not ckpt.is_file():
             raise ConfigError(f"checkpoint not found: {ckpt}")
+        algo = model_algo(ckpt)  # a truncated, empty or foreign zip is refused here, not deep inside SB3
         run_dir = ckpt.parent.parent
         cfg_file = run_dir / "config.yaml"
         if not cfg_file.is_file():
@@ -77,9 +80,17 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
             given = getattr(args, flag, None)
             if given is not None and given != cfg[flag]:
                 raise ConfigError(f"--{flag} {given} differs from the resumed run's {cfg[flag]} ({cfg_file})")
+        if algo != cfg["algo"]:
+            raise ConfigError(f"{ckpt} is a {algo} checkpoint, but its run {run_dir} is {cfg['algo']}")
         if "VecNormalize statistics" in missing_state(ckpt, cfg):
             raise ConfigError(f"the checkpoint's VecNormalize statistics are missing beside {ckpt}: resuming "
                               "would start fresh statistics under a trained policy")
+        given_kwargs = getattr(args, "env_kwargs", None)
+        if given_kwargs is not None:
+            from agents.rl import parse_env_kwargs
+
+            if parse_env_kwargs(given_kwargs, cfg["env"]) != (cfg.get("env_kwargs") or {}):
+                raise ConfigError(f"--env-kwargs differ from the resumed run's {cfg.get('env_kwargs') or {}}")
         if args.timesteps is not None:
             cfg["timesteps"] = args.timesteps
         return cfg, run_dir
@@ -89,38 +100,70 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
         raise ConfigError(f"{run_dir} already holds a run ({held[0]}): --resume CHECKPOINT continues it, "
                           "--force starts afresh over it")
     cfg = run_config(args.algo, args.env, args.seed, args.timesteps, args.config, args.param, args.n_envs,
-                     args.checkpoint_every, args.eval_every, args.eval_episodes)
+                     args.checkpoint_every, args.eval_every, args.eval_episodes,
+                     env_kwargs=getattr(args, "env_kwargs", None))
     return cfg, run_dir
 
 
+EVERY = 50_000  # default env steps between checkpoints and between evaluations (a quarter of a shorter run)
+
+
 def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, config: str | Path | None = None,
-               params: list[str] | None = None, n_envs: int | None = None, checkpoint_every: int = 50_000,
-               eval_every: int = 50_000, eval_episodes: int = 32) -> dict[str, Any]:
-    """A new run's resolved configuration (what ``config.yaml`` holds); ConfigError names what is wrong."""
-    from agents.rl import ALGOS, TIER_OF, ConfigError, apply_overrides, check_hyperparams, load_hyperparams
+               params: list[str] | None = None, n_envs: int | None = None, checkpoint_every: int | None = None,
+               eval_every: int | None = None, eval_episodes: int = 32,
+               env_kwargs: list[str] | dict[str, Any] | None = None) -> dict[str, Any]:
+    """A new run's resolved configuration (what ``config.yaml`` holds); ConfigError names what is wrong.
+
+    ``checkpoint_every`` and ``eval_every`` default to 50,000 env steps, or a quarter of a shorter run (so a
+    20k-step run still leaves checkpoints, evaluations and a curve); ``env_kwargs`` ("name=value" strings or a
+    mapping) set the env's modes and are saved with the run."""
+    from agents.rl import (
+        ALGOS,
+        TIER_OF,
+        ConfigError,
+        apply_overrides,
+        check_env_kwargs,
+        check_hyperparams,
+        load_hyperparams,
+        parse_env_kwargs,
+    )
 
     if algo not in ALGOS:
         raise ConfigError(f"unknown algorithm {algo!r}; choose one of {sorted(ALGOS)}")
     if env not in TIER_OF:
         raise ConfigError(f"unknown env id {env!r}; choose one of {sorted(TIER_OF)}")
+    if not (isinstance(seed, int) and 0 <= seed <= 2**32 - 1 - 10_000_000):  # the eval envs use seed + 1e7
+        raise ConfigError(f"--seed must be an integer in [0, 2**32 - 1 - 10**7], got {seed!r}")
+    if isinstance(env_kwargs, dict):
+        check_env_kwargs(env_kwargs, env)
+        env_kwargs = dict(env_kwargs)
+    else:
+        env_kwargs = parse_env_kwargs(env_kwargs, env)
     config_path = config or DEFAULT_CONFIG[algo]
     hyper = apply_overrides(load_hyperparams(config_path, env), list(params or []))
     if n_envs is not None:
         hyper["n_envs"] = n_envs
-    for key in ("n_envs", "n_timesteps"):
-        if not isinstance(hyper.get(key), int) or hyper[key] < 1:
+    # n_timesteps is the run length only when --timesteps is not given
+    for key in ("n_envs",) + (("n_timesteps",) if timesteps is None or "n_timesteps" in hyper else ()):
+        if not isinstance(hyper.get(key), int) or isinstance(hyper.get(key), bool) or hyper[key] < 1:
             raise ConfigError(f"{key} must be a positive integer, got {hyper.get(key)!r}")
     check_hyperparams(algo, hyper)
     timesteps = timesteps if timesteps is not None else hyper["n_timesteps"]
     if timesteps < 1:
         raise ConfigError(f"--timesteps must be >= 1, got {timesteps}")
+    short = max(timesteps // 4, 1)
+    checkpoint_every = min(EVERY, short) if checkpoint_every is None else checkpoint_every
+    eval_every = min(EVERY, short) if eval_every is None else eval_every
     for name, value in (("checkpoint_every", checkpoint_every), ("eval_every", eval_every),
                         ("eval_episodes", eval_episodes)):
         if not isinstance(value, int) or value < 1:
             raise ConfigError(f"{name} must be a positive integer, got {value!r}")
-    return {"algo": algo, "env": env, "seed": seed, "timesteps": timesteps, "config_file": str(config_path),
-            "hyperparams": hyper, "checkpoint_every": checkpoint_every, "eval_every": eval_every,
-            "eval_episodes": eval_episodes}
+    cfg = {"algo": algo, "env": env, "seed": seed, "timesteps": timesteps, "config_file": str(config_path),
+           "hyperparams": hyper, "checkpoint_every": checkpoint_every, "eval_every": eval_every,
+           "eval_episodes": eval_episodes}
+    if env_kwargs:
+        cfg["env_kwargs"] = env_kwargs
+    return cfg
 
 
 def log_event(run_dir: Path, event: str, **fields: Any) -> None:
@@ -145,7 +188,8 @@ def read_events(run_dir: Path) -> list[dict[str, Any]]:
 
 def train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progress: bool,
           extra_callbacks: list | None = None) -> int:
-    """Train (or resume) one run; 0 when finished, 130 when interrupted (a checkpoint is saved first).
+    """Train (or resume) one run; 0 when finished, 130 when interrupted by Ctrl-C, 143 by SIGTERM (a
+    checkpoint is saved first).
 
     Every call is one attempt in the run's ``attempts.jsonl``: a ``start`` line (pid, host, resumed_from)
     and, unless the process dies, a ``done`` / ``interrupted`` / ``error`` line.
@@ -178,18 +222,22 @@ def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progre
     stats = None
     if resume is not None:
         stats, buffer = checkpoint_paths(Path(resume))
-    venv = make_vec_env(cfg["env"], n_envs, cfg["seed"], hyper.get("normalize", False), stats=stats)
+    env_kwargs = cfg.get("env_kwargs") or {}
+    venv = make_vec_env(cfg["env"], n_envs, cfg["seed"], hyper.get("normalize", False), stats=stats, **env_kwargs)
     eval_env = make_vec_env(cfg["env"], min(cfg["eval_episodes"], 32), 10_000_000 + cfg["seed"],
-                            hyper.get("normalize", False), stats=stats, training=False)
+                            hyper.get("normalize", False), stats=stats, training=False, **env_kwargs)
     if resume is not None:
-        model = algo_cls.load(str(resume), env=venv, device="cpu", tensorboard_log=str(run_dir / "tb"))
-        if buffer is not None and buffer.is_file() and hasattr(model, "load_replay_buffer"):
-            model.load_replay_buffer(str(buffer))
+        try:
+            model = algo_cls.load(str(resume), env=venv, device="cpu", tensorboard_log=str(run_dir / "tb"))
+            if buffer is not None and buffer.is_file() and hasattr(model, "load_replay_buffer"):
+                model.load_replay_buffer(str(buffer))
+        except Exception as exc:  # a zip or buffer SB3 cannot read, or spaces that differ from the env's
+            raise ConfigError(f"cannot resume from {resume}: {type(exc).__name__}: {exc}") from exc
     else:
         try:
             model = algo_cls(hyper.get("policy", "MlpPolicy"), venv, seed=cfg["seed"], verbose=0, device="cpu",
                              tensorboard_log=str(run_dir / "tb"), **sb3_kwargs(hyper))
-        except TypeError as exc:
+        except (TypeError, ValueError, AssertionError, RuntimeError) as exc:  # what SB3 checks itself
             raise ConfigError(f"bad hyperparameter for {cfg['algo']}: {exc}") from exc
     per_env = lambda steps: max(steps // n_envs, 1)  # noqa: E731  (SB3 counts callback calls per env)
     callbacks = CallbackList([
@@ -203,8 +251,14 @@ def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progre
     status = 0
     # SIGTERM checkpoints like Ctrl-C; only the main thread may set handlers (a Ray Tune trial runs in another)
     in_main = threading.current_thread() is threading.main_thread()
+    terminated = []
+
+    def on_sigterm(*_: object) -> None:
+        terminated.append(True)
+        raise KeyboardInterrupt
+
     if in_main:
-        previous = signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+        previous = signal.signal(signal.SIGTERM, on_sigterm)
         # Ctrl-C stops a run even when it was started with SIGINT ignored (nohup, a background job, some CI)
         previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
@@ -213,9 +267,9 @@ def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progre
                         tb_log_name=cfg["algo"].upper(), progress_bar=progress)
     except KeyboardInterrupt:
         path = save_checkpoint(model, run_dir / "checkpoints")
-        print(f"train.py: interrupted at {model.num_timesteps} steps; resume with --resume {path}",
-              file=sys.stderr)
-        status = 130
+        how = "terminated (SIGTERM)" if terminated else "interrupted"
+        print(f"train.py: {how} at {model.num_timesteps} steps; resume with --resume {path}", file=sys.stderr)
+        status = 143 if terminated else 130
     finally:
         if in_main:
             signal.signal(signal.SIGTERM, previous)

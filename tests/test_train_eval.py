@@ -111,6 +111,43 @@ def test_an_interrupted_run_saves_a_checkpoint_and_resumes(tmp_path):
     assert st["attempts"][0]["timesteps"] == steps and st["attempts"][1]["timesteps"] == steps + 256
 
 
+def test_sigterm_saves_a_checkpoint_and_exits_143(tmp_path):
+    run = tmp_path / "terminated"
+    proc = subprocess.Popen([sys.executable, "train.py", "--algo", "ppo", "--timesteps", "10000000", "--run-dir",
+                             str(run), *TINY, *ALGO_ARGS["ppo"]], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.time() + 300
+        while time.time() < deadline and not list((run / "checkpoints").glob("rl_model_*_steps.zip")):
+            time.sleep(0.5)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 143, err
+    assert "terminated (SIGTERM)" in err and "resume with --resume" in err
+    assert Path(err.strip().split("--resume ")[-1]).is_file()
+
+
+def test_ctrl_c_during_startup_is_one_line(tmp_path):
+    """SIGINT while train.py still imports torch and SB3: exit 130 and one line, not a traceback."""
+    proc = subprocess.Popen([sys.executable, "train.py", "--algo", "ppo", "--timesteps", "64", "--run-dir",
+                             str(tmp_path / "r"), *TINY], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        time.sleep(1.0)  # past the interpreter's start, inside the imports
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+
+
 def test_evaluate_writes_the_report_and_is_deterministic(ppo_run, tmp_path):
     args = ["evaluate.py", "--agents", f"servo,random,ppo={ppo_run / 'model.zip'}", "--env",
             "AmphibianHuntEasy-v1", "--episodes", "6", "--seed", "10000"]
