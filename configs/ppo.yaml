@@ -1,10 +1,15 @@
-# PPO hyperparameters keyed by env id (RL Zoo style). Plain values only: activation_fn is a name
-# ("tanh", "relu"), never an evaluated string. `normalize` wraps the env in VecNormalize (observations).
+# PPO hyperparameters keyed by env id, in RL Baselines3 Zoo's format: `python -m rl_zoo3.train --algo ppo
+# --env AmphibianHunt-v1 --gym-packages envs -conf configs/ppo.yaml` trains on it unchanged, as does train.py
+# (docs/integrations.md; tests/test_third_party.py runs both). Plain values only, never Python expressions,
+# and only keys both loaders read: n_envs, n_timesteps, policy, normalize, then SB3's PPO arguments.
+# `normalize` is VecNormalize's keywords: observations only (train.py never normalizes rewards; the Zoo's
+# `normalize: true` would). The activation is SB3's MlpPolicy default for PPO, nn.Tanh (policy_kwargs holds no
+# activation_fn: a name like `tanh` is not callable in the Zoo).
 AmphibianHuntEasy-v1: &ppo
   n_envs: 32
   n_timesteps: 3000000
   policy: MlpPolicy
-  normalize: true
+  normalize: {norm_obs: true, norm_reward: false}
   learning_rate: 0.0003
   n_steps: 128
   batch_size: 1024
@@ -15,7 +20,6 @@ AmphibianHuntEasy-v1: &ppo
   ent_coef: 0.0
   policy_kwargs:
     net_arch: {pi: [256, 256], vf: [256, 256]}
-    activation_fn: tanh
     log_std_init: -0.5
 AmphibianHunt-v1: *ppo
 AmphibianHuntHard-v1: *ppo

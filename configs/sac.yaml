@@ -1,9 +1,10 @@
-# SAC hyperparameters keyed by env id (RL Zoo style). Plain values only.
+# SAC hyperparameters keyed by env id, in RL Baselines3 Zoo's format (see ppo.yaml: the same rules). The
+# activation is SB3's MlpPolicy default for SAC, nn.ReLU; `normalize` is observations only, as in train.py.
 AmphibianHuntEasy-v1: &sac
   n_envs: 8
   n_timesteps: 500000
   policy: MlpPolicy
-  normalize: true
+  normalize: {norm_obs: true, norm_reward: false}
   learning_rate: 0.0003
   buffer_size: 300000
   batch_size: 256
@@ -15,6 +16,5 @@ AmphibianHuntEasy-v1: &sac
   ent_coef: auto
   policy_kwargs:
     net_arch: [256, 256]
-    activation_fn: relu
 AmphibianHunt-v1: *sac
 AmphibianHuntHard-v1: *sac
