@@ -14,6 +14,7 @@ import numpy as np
 
 from envs.creature import CreatureParams
 from envs.world import EyeParams, WorldParams, creature_params_for
+from envs.world.params import _is_int, _is_real
 
 from .scenarios import SCENARIOS
 
@@ -21,6 +22,15 @@ from .scenarios import SCENARIOS
 TAU_LIMIT = (0.5, 0.5, 0.5, 0.02, 0.05, 0.005, 0.2)
 # velocity-mode targets at |action| = 1: m/s, m/s, m/s, rad/s, m/s, rad/s, m/s
 VELOCITY_LIMIT = (0.5, 0.5, 0.5, 10.0, 0.5, 10.0, 4.0)
+
+# bounds on the control parameters (docs/env.md, "Arguments")
+MIN_CONTROL_DT, MAX_CONTROL_DT = 0.001, 0.1  # s: 1 kHz to 10 Hz (a strike takes about 0.1 s)
+# explicit RK4 is stable below 0.8 ms with the muscles' damping (1 ms diverges, docs/model.md); 0.5 ms default
+MAX_RK4_STEP = 0.0008  # s, control_dt / physics_substeps
+MAX_PHYSICS_SUBSTEPS = 10_000  # 2 us steps at 50 Hz, 25x finer than the 0.05 ms reference; more only costs time
+# tau_limit and velocity_limit: at most 100x the frog-sized defaults (at 1000x tau_limit random torques make
+# the 0.5 ms steps fail)
+MAX_LIMIT_FACTOR = 100.0
 
 class UnknownParameterError(TypeError, ValueError):
     """An unknown keyword: a ValueError naming it, and the TypeError Python raises for unexpected keywords
@@ -57,33 +67,96 @@ class HuntConfig:
 
     def __post_init__(self) -> None:
         n = "HuntConfig"
+        if not isinstance(self.world, WorldParams):
+            raise ValueError(f"{n}.world must be a WorldParams, got {self.world!r}")
+        if not isinstance(self.eye, EyeParams):
+            raise ValueError(f"{n}.eye must be an EyeParams, got {self.eye!r}")
         if self.creature is None:
             object.__setattr__(self, "creature", creature_params_for(self.world))
+        if not isinstance(self.creature, CreatureParams):
+            raise ValueError(f"{n}.creature must be a CreatureParams, a dict of its fields or None, "
+                             f"got {self.creature!r}")
         for name, allowed in (("action_mode", ACTION_MODES), ("obs_mode", OBS_MODES),
                               ("reward_mode", REWARD_MODES)):
-            if getattr(self, name) not in allowed:
+            if not (isinstance(getattr(self, name), str) and getattr(self, name) in allowed):
                 raise ValueError(f"{n}.{name} must be one of {allowed}, got {getattr(self, name)!r}")
-        if not (math.isfinite(self.control_dt) and self.control_dt > 0):
-            raise ValueError(f"{n}.control_dt must be > 0 s, got {self.control_dt!r}")
+        if not (_is_real(self.control_dt) and MIN_CONTROL_DT <= self.control_dt <= MAX_CONTROL_DT):
+            raise ValueError(f"{n}.control_dt must be in [{MIN_CONTROL_DT}, {MAX_CONTROL_DT}] s "
+                             f"(1 kHz to 10 Hz control), got {self.control_dt!r}")
         for name in ("physics_substeps", "velocity_substeps"):
             v = getattr(self, name)
-            if not (isinstance(v, int) and v >= 1):
+            if not (_is_int(v) and v >= 1):
                 raise ValueError(f"{n}.{name} must be an integer >= 1, got {v!r}")
-        for name in ("tau_limit", "velocity_limit"):
-            v = np.asarray(getattr(self, name), dtype=float)
-            if v.shape != (7,) or not (np.isfinite(v).all() and (v > 0).all()):
-                raise ValueError(f"{n}.{name} needs 7 positive numbers, got {getattr(self, name)!r}")
+        if self.physics_substeps > MAX_PHYSICS_SUBSTEPS:
+            raise ValueError(f"{n}.physics_substeps must be <= {MAX_PHYSICS_SUBSTEPS}, got {self.physics_substeps!r}")
+        h = self.control_dt / self.physics_substeps
+        if h > MAX_RK4_STEP * (1 + 1e-9):
+            need = math.ceil(self.control_dt / MAX_RK4_STEP - 1e-9)
+            raise ValueError(f"{n}.physics_substeps: the RK4 step control_dt / physics_substeps must be <= "
+                             f"{1e3 * MAX_RK4_STEP:g} ms (explicit RK4 diverges on the muscles' 0.3-0.5 ms "
+                             f"modes), got {self.control_dt!r} s / {self.physics_substeps!r} = {1e3 * h:g} ms; "
+                             f"use physics_substeps >= {need}")
+        if self.velocity_substeps > self.physics_substeps:
+            raise ValueError(f"{n}.velocity_substeps must be <= physics_substeps = {self.physics_substeps} "
+                             f"(the torque is recomputed at most once per RK4 step), got {self.velocity_substeps!r}")
+        for name, default, unit in (("tau_limit", TAU_LIMIT, "N or N m"), ("velocity_limit", VELOCITY_LIMIT,
+                                                                             "m/s or rad/s")):
+            value = getattr(self, name)
+            try:
+                v = np.asarray(value, dtype=float)
+            except (TypeError, ValueError):
+                v = np.zeros(0)
+            top = MAX_LIMIT_FACTOR * np.asarray(default)
+            if v.shape != (7,) or not (np.isfinite(v).all() and (v > 0).all() and (v <= top).all()):
+                raise ValueError(
+                    f"{n}.{name} needs 7 numbers, one per coordinate (q1 q2 q3 q5 q6 q7 q8, {unit}), each > 0 and "
+                    f"at most {MAX_LIMIT_FACTOR:g}x the default, i.e. <= {tuple(top.tolist())}; a single number "
+                    f"is not broadcast (the coordinates' units differ); got {value!r}")
         for name in ("velocity_gain", "strike_threshold", "w_capture", "w_approach", "w_energy", "w_miss"):
             v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f"{n}.{name} must be >= 0, got {v!r}")
-        if not (0 < self.gamma <= 1):
+            if not (_is_real(v) and v >= 0):
+                raise ValueError(f"{n}.{name} must be a finite number >= 0, got {v!r}")
+        loop_dt = self.control_dt / self.velocity_substeps
+        if not self.velocity_gain * loop_dt < 2.0:
+            raise ValueError(f"{n}.velocity_gain must be < 2 / (control_dt / velocity_substeps) = "
+                             f"{2.0 / loop_dt:g} /s (the velocity loop, recomputed every {1e3 * loop_dt:g} ms, "
+                             f"is unstable beyond), got {self.velocity_gain!r}")
+        if not (_is_real(self.gamma) and 0 < self.gamma <= 1):
             raise ValueError(f"{n}.gamma must be in (0, 1], got {self.gamma!r}")
+        self._check_world()
+
+    def _check_world(self) -> None:
+        """Bounds that tie the world to the creature and the control period."""
+        w, e, c, dt = self.world, self.eye, self.creature, self.control_dt
+        top_head = w.body_depth[1] + c.a4  # the first tongue joint with the body at the top of its band
+        if top_head + e.eye_height >= 0:
+            raise ValueError(f"WorldParams.body_depth / EyeParams.eye_height: the eyes must stay under water, "
+                             f"but body_depth[1] + a4 + eye_height = {w.body_depth[1]!r} + {c.a4!r} + "
+                             f"{e.eye_height!r} = {top_head + e.eye_height:g} m is not < 0")
+        reach = top_head + c.q_upper[4] + c.q_upper[6]  # jaw and tongue straight up, both fully out
+        if w.insect_height[1] > reach + 1e-12:
+            raise ValueError(f"WorldParams.insect_height must be within the tongue's reach: max <= body_depth[1] + "
+                             f"a4 + jaw + tongue length = {reach:g} m, got {w.insect_height!r}")
+        band = w.insect_height[1] - w.insect_height[0]
+        if w.climb_speed * dt > band + 1e-12:  # one bounce per step keeps an insect in its height band
+            raise ValueError(
+                f"WorldParams.climb_speed and insect_height: climb_speed must be <= (insect_height max - min) / "
+                f"control_dt = {band / dt:g} m/s (an insect climbs at most across its height band in one step), "
+                f"got climb_speed = {w.climb_speed!r}, insect_height = {w.insect_height!r}")
+        box = 2.0 * w.arena_half_width
+        if w.boundary == "bounce" and w.speed[1] * dt > box:  # one bounce per step keeps it in the arena
+            raise ValueError(
+                f"WorldParams.speed and arena_half_width: with boundary='bounce' the speed max must be <= "
+                f"2 arena_half_width / control_dt = {box / dt:g} m/s (an insect flies at most across the arena "
+                f"in one step), got speed = {w.speed!r}, arena_half_width = {w.arena_half_width!r}")
+        if not self.strike_threshold < c.q_upper[6]:
+            raise ValueError(f"HuntConfig.strike_threshold must be below the tongue's full length "
+                             f"{c.q_upper[6]:g} m, got {self.strike_threshold!r}")
 
     @classmethod
     def from_kwargs(cls, scenario: str = "standard", **overrides: object) -> HuntConfig:
         """The named tier with any of its parameters overridden (flat names, see the module doc)."""
-        if scenario not in SCENARIOS:
+        if not (isinstance(scenario, str) and scenario in SCENARIOS):
             raise ValueError(f"unknown scenario {scenario!r}; choose one of {sorted(SCENARIOS)}")
         values = {**SCENARIOS[scenario]["params"], **overrides}
         groups: dict[type, dict] = {WorldParams: {}, EyeParams: {}, cls: {}}
@@ -98,6 +171,10 @@ class HuntConfig:
             groups[owner][key] = value
         world = WorldParams(**groups[WorldParams])
         if isinstance(groups[cls].get("creature"), dict):  # a partial override keeps the world's limits
+            known = {f.name for f in fields(CreatureParams)}
+            unknown = sorted(set(groups[cls]["creature"]) - known)
+            if unknown:
+                raise ValueError(f"unknown creature parameter {unknown[0]!r}; CreatureParams has {sorted(known)}")
             groups[cls]["creature"] = creature_params_for(world, CreatureParams(**groups[cls]["creature"]))
         return cls(world=world, eye=EyeParams(**groups[EyeParams]), **groups[cls])
 

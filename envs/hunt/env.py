@@ -50,7 +50,11 @@ class HuntingEnv(gym.Env):
 
     ## Arguments
     ``scenario`` ("easy", "standard", "hard"), ``render_mode`` ("rgb_array", "human"), and any parameter
-    of `HuntConfig`, `WorldParams` or `EyeParams` by name.
+    of `HuntConfig`, `WorldParams` or `EyeParams` by name. A range (``n_insects``, ``speed``,
+    ``insect_height``) takes a (min, max) pair or one number x for the fixed range (x, x). Every value is
+    checked against a physical bound at construction (docs/env.md); a bad one is a ValueError naming it.
+    ``reset(seed=...)`` takes no ``options`` (None or an empty dict; any key is a ValueError);
+    ``step()`` before the first ``reset()`` raises gymnasium's ResetNeeded.
 
     ## Version History
     * v1: converged physics (40 RK4 substeps of 0.5 ms, joint-limit contacts located inside them,
@@ -81,6 +85,14 @@ class HuntingEnv(gym.Env):
         return self._batch.S[0]
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode drawn from ``seed`` (or the env's running Generator). The env takes no reset
+        ``options``: None or an empty dict; any key is a ValueError (the tier and its overrides are set at
+        construction)."""
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options must be a dict or None, got {options!r}")
+        if options:
+            raise ValueError(f"HuntingEnv.reset takes no options (set parameters at construction: "
+                             f"gym.make(id, **overrides)), got unknown option keys {sorted(map(str, options))}")
         super().reset(seed=seed)
         self._rngs = [self.np_random]
         self._batch.reset([0], self._rngs)
@@ -89,6 +101,8 @@ class HuntingEnv(gym.Env):
         return self._obs(), self._info()
 
     def step(self, action):
+        if not self._rngs:
+            raise gym.error.ResetNeeded("call reset() before step()")
         action = np.asarray(action, dtype=np.float64)
         if action.shape != (7,):
             raise ValueError(f"action must have shape (7,), got {action.shape}")

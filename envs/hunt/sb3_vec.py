@@ -7,6 +7,7 @@ this adapter runs `HuntingVectorEnv` in gymnasium's SAME_STEP autoreset mode and
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -18,15 +19,19 @@ from .vector import HuntingVectorEnv
 
 
 class HuntSB3VecEnv(VecEnv):
+    """``render_mode="rgb_array"`` renders every env (`get_images`), so SB3's ``render()`` tiles them and
+    ``VecVideoRecorder`` records them (at the env's ``render_fps``)."""
+
     def __init__(self, num_envs: int, scenario: str = "standard", max_episode_steps: int | None = None,
-                 seed: int | None = None, **kwargs: Any) -> None:
+                 seed: int | None = None, render_mode: str | None = None, **kwargs: Any) -> None:
         if max_episode_steps is None:
             from .scenarios import SCENARIOS
 
             max_episode_steps = SCENARIOS[scenario]["max_episode_steps"] if scenario in SCENARIOS else None
         self.venv = HuntingVectorEnv(num_envs, scenario=scenario, max_episode_steps=max_episode_steps,
-                                     autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+                                     render_mode=render_mode, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
         super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
+        self.metadata = {**self.metadata, "render_fps": self.venv.metadata["render_fps"]}
         self._seed = seed
         self._actions: np.ndarray | None = None
 
@@ -57,6 +62,14 @@ class HuntSB3VecEnv(VecEnv):
 
     def close(self) -> None:
         self.venv.close()
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        """Each env's rgb frame (480 x 360, the single env's rendering); None each without rgb_array."""
+        if self.render_mode != "rgb_array":
+            warnings.warn(f"get_images() needs render_mode='rgb_array', not {self.render_mode!r}: "
+                          "pass render_mode='rgb_array' to HuntSB3VecEnv", stacklevel=2)
+            return [None] * self.num_envs
+        return list(self.venv.render())
 
     def seed(self, seed: int | None = None) -> Sequence[None | int]:
         self._seed = seed

@@ -50,6 +50,7 @@ class HuntingVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._rngs = [seeding.np_random(None)[0] for _ in range(num_envs)]
         self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._was_reset = np.zeros(num_envs, dtype=bool)  # step() needs every env reset once
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
         if seed is None:
@@ -61,6 +62,12 @@ class HuntingVectorEnv(VectorEnv):
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed list needs {self.num_envs} entries, got {len(seeds)}")
         mask = np.ones(self.num_envs, dtype=bool)
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options must be a dict or None, got {options!r}")
+        unknown = sorted(map(str, set(options or ()) - {"reset_mask"}))
+        if unknown:
+            raise ValueError(f"HuntingVectorEnv.reset takes only the option 'reset_mask', got unknown option "
+                             f"keys {unknown}")
         if options is not None and "reset_mask" in options:
             mask = np.asarray(options["reset_mask"], dtype=bool)
             if mask.shape != (self.num_envs,) or not mask.any():
@@ -72,12 +79,16 @@ class HuntingVectorEnv(VectorEnv):
                 self._rngs[i] = seeding.np_random(seeds[i])[0]
         self._batch.reset(idx, [self._rngs[i] for i in idx])
         self._autoreset[idx] = False
+        self._was_reset[idx] = True
         return self._batch.observations(), self._info(idx)
 
     def step(self, actions):
         actions = np.asarray(actions, dtype=np.float64)
         if actions.shape != (self.num_envs, 7):
             raise ValueError(f"actions must have shape ({self.num_envs}, 7), got {actions.shape}")
+        if not self._was_reset.all():
+            raise gym.error.ResetNeeded(f"call reset() before step() (envs {np.flatnonzero(~self._was_reset).tolist()} "
+                                        "were never reset)")
         reset_now = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
         active = ~reset_now if reset_now is not None else np.ones(self.num_envs, dtype=bool)
         if active.any():

@@ -20,14 +20,63 @@ the rendered eye images (for pixel agents) use the same field of view at ``image
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
+
+import numpy as np
 
 N_WATER = 1.333  # refractive index of water (air = 1)
+
+
+# physical bounds on the world's parameters (docs/env.md, "Arguments"): what a pond, a frog and its insects allow
+MAX_INSECT_SPEED = 10.0  # m/s, horizontal or vertical: the fastest insects (dragonflies) fly about 10 m/s
+MAX_ARENA = 10.0  # m, arena_half_width and body_margin: a pond; the body (0.5 m/s at most) crosses 10 m in 20 s
+MAX_DEPTH = 10.0  # m, deepest body_depth: a pond
+MAX_N_WATER = 2.0  # refractive index: no clear liquid exceeds about 1.8
+MAX_RADIUS = 0.05  # m, capture_radius and insect_radius: a 10 cm insect, a tongue pad 10 cm across
+MAX_INSECT_SLOTS = 64  # max_insects: the features observation has 9 values per slot
+MAX_BASELINE = 0.1  # m between the eyes: a frog's are 1-3 cm apart, the default body is 5.7 cm across
+MAX_RESOLUTION = 4096  # px across the eyes' sensor
+MAX_IMAGE_SIZE = 512  # px across the rendered eye images (pixels observation: 2 x S x S bytes)
 
 
 def _check(cls_name: str, name: str, ok: bool, value: object, what: str) -> None:
     if not ok:
         raise ValueError(f"{cls_name}.{name} {what}, got {value!r}")
+
+
+def _is_real(v: object) -> bool:
+    """A finite real number (bool excluded: True is not a length)."""
+    return isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool | np.bool_) \
+        and math.isfinite(v)
+
+
+def _is_int(v: object) -> bool:
+    return isinstance(v, int | np.integer) and not isinstance(v, bool | np.bool_)
+
+
+def _is_bool(v: object) -> bool:
+    """True/False (or 1/0); anything else, such as the string "false", would silently mean True."""
+    return isinstance(v, bool | np.bool_) or (_is_int(v) and v in (0, 1))
+
+
+def _pair(obj: object, name: str, what: str, scalar: bool = True) -> tuple:
+    """The (low, high) range ``name`` of ``obj`` as a tuple; with ``scalar``, one number x stands for (x, x).
+
+    Anything else than two numbers is a ValueError saying ``what`` the range must be. A valid pair given as
+    a tuple is kept as it is (the same object: nothing about a valid config changes).
+    """
+    cls_name, value = type(obj).__name__, getattr(obj, name)
+    if scalar and isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool | np.bool_):
+        pair = (value, value)
+    elif isinstance(value, str | bytes | dict) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ValueError(f"{cls_name}.{name} must be {what}, got {value!r}")
+    else:
+        pair = tuple(value)
+    if not all(_is_real(v) for v in pair):
+        raise ValueError(f"{cls_name}.{name} must be {what}, got {value!r}")
+    if not (isinstance(value, tuple) and pair == value):
+        object.__setattr__(obj, name, pair)
+    return pair
 
 
 @dataclass(frozen=True)
@@ -42,17 +91,19 @@ class EyeParams:
 
     def __post_init__(self) -> None:
         n = "EyeParams"
-        for f in fields(self):
-            v = getattr(self, f.name)
-            if isinstance(v, float):
-                _check(n, f.name, math.isfinite(v), v, "must be finite")
-        _check(n, "baseline", self.baseline > 0, self.baseline, "must be > 0 m")
+        for name in ("baseline", "fov_deg", "eye_height", "pixel_noise"):
+            v = getattr(self, name)
+            _check(n, name, _is_real(v), v, "must be a finite number")
+        _check(n, "baseline", 0 < self.baseline <= MAX_BASELINE, self.baseline,
+               f"must be in (0, {MAX_BASELINE:g}] m (the eyes sit on the head)")
         _check(n, "fov_deg", 0 < self.fov_deg < 180, self.fov_deg, "must be in (0, 180) degrees")
-        _check(n, "resolution", isinstance(self.resolution, int) and self.resolution >= 8,
-               self.resolution, "must be an integer >= 8")
-        _check(n, "image_size", isinstance(self.image_size, int) and self.image_size >= 8,
-               self.image_size, "must be an integer >= 8")
-        _check(n, "pixel_noise", self.pixel_noise >= 0, self.pixel_noise, "must be >= 0 px")
+        _check(n, "resolution", _is_int(self.resolution) and 8 <= self.resolution <= MAX_RESOLUTION,
+               self.resolution, f"must be an integer in [8, {MAX_RESOLUTION}] px")
+        _check(n, "image_size", _is_int(self.image_size) and 8 <= self.image_size <= MAX_IMAGE_SIZE,
+               self.image_size, f"must be an integer in [8, {MAX_IMAGE_SIZE}] px")
+        _check(n, "pixel_noise", 0 <= self.pixel_noise <= 0.5 * self.resolution, self.pixel_noise,
+               f"must be in [0, resolution / 2 = {0.5 * self.resolution:g}] px (wider noise carries no position)")
+        _check(n, "quantize", _is_bool(self.quantize), self.quantize, "must be True or False (or 1 / 0)")
 
     def focal_px(self, size: int | None = None) -> float:
         """Focal length in pixels for an image ``size`` pixels across (default: `resolution`)."""
@@ -81,29 +132,39 @@ class WorldParams:
 
     def __post_init__(self) -> None:
         n = "WorldParams"
-        _check(n, "n_water", math.isfinite(self.n_water) and self.n_water >= 1.0, self.n_water,
-               "must be >= 1")
-        for name in ("arena_half_width", "capture_radius", "insect_radius"):
+        for name in ("n_water", "arena_half_width", "body_margin", "climb_speed", "capture_radius",
+                     "insect_radius"):
             v = getattr(self, name)
-            _check(n, name, math.isfinite(v) and v > 0, v, "must be > 0 m")
-        _check(n, "body_margin", math.isfinite(self.body_margin) and self.body_margin >= 0,
-               self.body_margin, "must be >= 0 m")
-        lo, hi = self.insect_height
-        _check(n, "insect_height", 0 < lo <= hi, self.insect_height, "must be 0 < low <= high (m)")
-        lo, hi = self.body_depth
-        _check(n, "body_depth", lo <= hi < 0, self.body_depth, "must be low <= high < 0 (m)")
-        _check(n, "max_insects", isinstance(self.max_insects, int) and self.max_insects >= 1,
-               self.max_insects, "must be an integer >= 1")
-        lo, hi = self.n_insects
-        _check(n, "n_insects", 1 <= lo <= hi, self.n_insects, "must be 1 <= low <= high")
-        _check(n, "n_insects", hi <= self.max_insects, self.n_insects,
-               f"must not exceed max_insects = {self.max_insects}")
-        lo, hi = self.speed
-        _check(n, "speed", 0 <= lo <= hi and math.isfinite(hi), self.speed, "must be 0 <= low <= high (m/s)")
-        _check(n, "climb_speed", math.isfinite(self.climb_speed) and self.climb_speed >= 0,
-               self.climb_speed, "must be >= 0 m/s")
-        _check(n, "boundary", self.boundary in ("bounce", "leave"), self.boundary,
-               "must be 'bounce' or 'leave'")
+            _check(n, name, _is_real(v), v, "must be a finite number")
+        _check(n, "n_water", 1.0 <= self.n_water <= MAX_N_WATER, self.n_water,
+               f"must be in [1, {MAX_N_WATER:g}] (a refractive index; water is 1.333)")
+        _check(n, "refraction", _is_bool(self.refraction), self.refraction, "must be True or False (or 1 / 0)")
+        _check(n, "arena_half_width", 0 < self.arena_half_width <= MAX_ARENA, self.arena_half_width,
+               f"must be in (0, {MAX_ARENA:g}] m")
+        _check(n, "body_margin", 0 <= self.body_margin <= MAX_ARENA, self.body_margin,
+               f"must be in [0, {MAX_ARENA:g}] m")
+        for name in ("capture_radius", "insect_radius"):
+            v = getattr(self, name)
+            _check(n, name, 0 < v <= MAX_RADIUS, v, f"must be in (0, {MAX_RADIUS:g}] m")
+        what = "a (min, max) pair or one number with 0 < min <= max (m above the water)"
+        lo, hi = _pair(self, "insect_height", what)
+        _check(n, "insect_height", 0 < lo <= hi, self.insect_height, f"must be {what}")
+        what = f"a (min, max) pair with -{MAX_DEPTH:g} <= min < max < 0 (m, the band the body centre swims in)"
+        lo, hi = _pair(self, "body_depth", what, scalar=False)
+        _check(n, "body_depth", -MAX_DEPTH <= lo < hi < 0, self.body_depth, f"must be {what}")
+        _check(n, "max_insects", _is_int(self.max_insects) and 1 <= self.max_insects <= MAX_INSECT_SLOTS,
+               self.max_insects, f"must be an integer in [1, {MAX_INSECT_SLOTS}]")
+        what = f"a (min, max) pair of integers or one integer with 1 <= min <= max <= max_insects = {self.max_insects}"
+        lo, hi = _pair(self, "n_insects", what)
+        _check(n, "n_insects", _is_int(lo) and _is_int(hi) and 1 <= lo <= hi <= self.max_insects,
+               self.n_insects, f"must be {what}")
+        what = f"a (min, max) pair or one number with 0 <= min <= max <= {MAX_INSECT_SPEED:g} m/s"
+        lo, hi = _pair(self, "speed", what)
+        _check(n, "speed", 0 <= lo <= hi <= MAX_INSECT_SPEED, self.speed, f"must be {what}")
+        _check(n, "climb_speed", 0 <= self.climb_speed <= MAX_INSECT_SPEED, self.climb_speed,
+               f"must be in [0, {MAX_INSECT_SPEED:g}] m/s")
+        _check(n, "boundary", isinstance(self.boundary, str) and self.boundary in ("bounce", "leave"),
+               self.boundary, "must be 'bounce' or 'leave'")
 
     def replace(self, **changes: object) -> WorldParams:
         return replace(self, **changes)
