@@ -27,8 +27,9 @@ import numpy as np
 import yaml
 
 from envs.creature import CreatureModel
-from envs.hunt import core
+from envs.hunt import layout
 from envs.hunt.config import HuntConfig
+from envs.hunt.layout import N_DOF
 from envs.world import eye_positions, head_position, triangulate
 
 from .tracking import InsectTracker
@@ -108,13 +109,8 @@ class VisualServoAgent:
 
     # ------------------------------------------------------------------ perception
     def decode(self, obs: np.ndarray) -> dict[str, np.ndarray]:
-        K = self.K
-        slots = obs[:, : core.SLOT_FEATURES * K].reshape(-1, K, core.SLOT_FEATURES)
-        prop = obs[:, core.SLOT_FEATURES * K:]
-        q = self.lo + 0.5 * (prop[:, :7] + 1.0) * (self.hi - self.lo)
-        qd = prop[:, 7:14] * self.vlim
-        uv = slots[..., :4] * self.c + self.c
-        return {"uv": uv, "visible": slots[..., 8] > 0.5, "q": q, "qd": qd}
+        """The env's features rows (`envs.hunt.layout`): uv (B, K, 4) px, visible (B, K), q, qd (B, N_DOF)."""
+        return layout.decode_features(obs, self.K, self.res, self.lo, self.hi, self.vlim)
 
     def _perceive(self, d: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         head = head_position(self.model, d["q"])
@@ -145,13 +141,13 @@ class VisualServoAgent:
     # ------------------------------------------------------------------ control
     def predict(self, obs: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
-        """Actions (B, 7) (or (7,) for one observation) for the env's normalized torque action."""
+        """Actions (B, N_DOF) (or (N_DOF,) for one observation) for the env's normalized torque action."""
         obs = np.asarray(obs, dtype=np.float64)
         single = obs.ndim == 1
         obs = obs[None] if single else obs
-        if obs.shape[1] != core.SLOT_FEATURES * self.K + core.PROPRIO:
-            raise ValueError(f"obs must have {core.SLOT_FEATURES * self.K + core.PROPRIO} features, got "
-                             f"{obs.shape[1]}")
+        size = layout.obs_size("features", self.K)
+        if obs.shape[1] != size:
+            raise ValueError(f"obs must have {size} features, got {obs.shape[1]}")
         if obs.shape[0] != self.n_envs:
             self._reset_memory(obs.shape[0])
         if episode_start is not None:
@@ -194,7 +190,7 @@ class VisualServoAgent:
         speed = np.linalg.norm(v_world, axis=-1, keepdims=True)
         v_world *= np.minimum(1.0, g.max_body_speed / np.maximum(speed, 1e-9))
         v_world = np.where(has[:, None], v_world, 0.0)
-        qdd = np.zeros((B, 7))
+        qdd = np.zeros((B, N_DOF))
         qdd[:, 1] = g.body_velocity_gain * (-v_world[:, 0] - qd[:, 1])  # body x = -q2
         qdd[:, 2] = g.body_velocity_gain * (v_world[:, 1] - qd[:, 2])
         top = self.hi[0] - g.depth_margin

@@ -16,8 +16,9 @@ import numpy as np
 from envs.creature import CreatureModel
 from envs.world import InsectState, head_position, render_eyes, spawn
 
-from . import core
+from . import core, layout
 from .config import HuntConfig
+from .layout import N_DOF
 
 NOISE_BLOCK = 32  # frames of pixel noise drawn per Generator call
 
@@ -48,7 +49,7 @@ class HuntBatch:
     # ------------------------------------------------------------------ spaces
     def observation_space(self) -> gym.Space:
         cfg = self.config
-        prop = gym.spaces.Box(-1.0, 1.0, (core.PROPRIO,), dtype=np.float32)
+        prop = gym.spaces.Box(-1.0, 1.0, (layout.PROPRIO,), dtype=np.float32)
         if cfg.obs_mode == "pixels":
             S = cfg.eye.image_size
             return gym.spaces.Dict({"eyes": gym.spaces.Box(0, 255, (2, S, S), dtype=np.uint8), "proprio": prop})
@@ -56,7 +57,7 @@ class HuntBatch:
 
     @staticmethod
     def action_space() -> gym.spaces.Box:
-        return gym.spaces.Box(-1.0, 1.0, (7,), dtype=np.float32)
+        return gym.spaces.Box(-1.0, 1.0, (N_DOF,), dtype=np.float32)
 
     # ------------------------------------------------------------------ dynamics
     def reset(self, idx: Sequence[int], rngs: Sequence[np.random.Generator]) -> None:
@@ -67,7 +68,7 @@ class HuntBatch:
             s = self.S[b:b + 1]
             s[0] = np.zeros((), dtype=self.S.dtype)
             s["pos"], s["vel"], s["alive"], s["spawned"] = ins.pos, ins.vel, ins.alive, ins.n_spawned
-            q = np.zeros(7)
+            q = np.zeros(N_DOF)
             q[0] = rng.uniform(lo[0], hi[0])
             q[1:3] = rng.uniform(-w.arena_half_width, w.arena_half_width, size=2)
             q[3] = np.pi / 2
@@ -106,7 +107,7 @@ class HuntBatch:
              active: np.ndarray | None = None) -> None:
         """Step the envs (all, or those where ``active``); results land in obs / rew / S.
 
-        ``actions`` (n, 7) float64; the kernel clips it and rejects NaN/inf.
+        ``actions`` (n, N_DOF) float64; the kernel clips it and rejects NaN/inf.
         """
         if active is None or active.all():
             noise = self._next_noise(self._all, rngs)

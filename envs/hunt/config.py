@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 from envs.creature import CreatureParams
+from envs.creature.params import N_DOF
 from envs.world import EyeParams, WorldParams, creature_params_for
 from envs.world.params import _is_int, _is_real
 
@@ -107,10 +108,10 @@ class HuntConfig:
             except (TypeError, ValueError):
                 v = np.zeros(0)
             top = MAX_LIMIT_FACTOR * np.asarray(default)
-            if v.shape != (7,) or not (np.isfinite(v).all() and (v > 0).all() and (v <= top).all()):
+            if v.shape != (N_DOF,) or not (np.isfinite(v).all() and (v > 0).all() and (v <= top).all()):
                 raise ValueError(
-                    f"{n}.{name} needs 7 numbers, one per coordinate (q1 q2 q3 q5 q6 q7 q8, {unit}), each > 0 and "
-                    f"at most {MAX_LIMIT_FACTOR:g}x the default, i.e. <= {tuple(top.tolist())}; a single number "
+                    f"{n}.{name} needs {N_DOF} numbers, one per coordinate (q1 q2 q3 q5 q6 q7 q8, {unit}), each > 0 "
+                    f"and at most {MAX_LIMIT_FACTOR:g}x the default, i.e. <= {tuple(top.tolist())}; a single number "
                     f"is not broadcast (the coordinates' units differ); got {value!r}")
         for name in ("velocity_gain", "strike_threshold", "w_capture", "w_approach", "w_energy", "w_miss"):
             v = getattr(self, name)

@@ -23,12 +23,11 @@ from envs.world.insects import capture_segment, move_one
 from envs.world.measure import measure_one
 from envs.world.optics import stereo_point
 
+from . import layout
 from .config import HuntConfig
+from .layout import N_DOF, PROPRIO, SLOT_FEATURES, SLOT_STATE  # noqa: F401  (PROPRIO: re-exported)
 
-N = 7
-SLOT_FEATURES = 9  # uL vL uR vR (normalized), their flows (normalized), visible
-SLOT_STATE = 7  # x y z vx vy vz alive (normalized)
-PROPRIO = 16  # q (7), qd (7), strike active, strike caught
+N = N_DOF
 
 # indices into the scalar parameter vector P
 (P_DT, P_NSUB, P_VEL_MODE, P_KV, P_REFRACT, P_NW, P_F, P_C, P_RES, P_BASE, P_EYE_H, P_QUANT, P_ARENA,
@@ -87,8 +86,7 @@ def pack(cfg: HuntConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def obs_size(cfg: HuntConfig) -> int:
-    K = cfg.world.max_insects
-    return {"features": SLOT_FEATURES * K, "state": SLOT_STATE * K, "pixels": 0}[cfg.obs_mode] + PROPRIO
+    return layout.obs_size(cfg.obs_mode, cfg.world.max_insects)
 
 
 @numba.njit(cache=True)
@@ -154,37 +152,15 @@ def _observe(q, qd, pos, vel, alive, uv, vis, flow, dist, t, strike, strike_caug
         fs = 1.0 / P[P_RES]  # flow of one image width per second -> 1
         for i in range(K):
             k = order[i]
-            if vis[k]:
-                for j in range(4):
-                    obs[col + j] = (uv[k, j] - c) / c
-                    obs[col + 4 + j] = min(max(flow[k, j] * fs, -1.0), 1.0)
-                obs[col + 8] = 1.0
-            else:
-                for j in range(SLOT_FEATURES):
-                    obs[col + j] = 0.0
+            layout.encode_features_slot(obs, col, uv[k], flow[k], vis[k], c, fs)
             col += SLOT_FEATURES
     elif mode == OBS_STATE:
-        a, hlo, hhi, vs = P[P_ARENA], P[P_HLO], P[P_HHI], P[P_VSCALE]
-        half = max(0.5 * (hhi - hlo), 1e-6)
         for i in range(K):
             k = order[i]
-            if alive[k]:
-                obs[col] = min(max(pos[k, 0] / a, -1.0), 1.0)
-                obs[col + 1] = min(max(pos[k, 1] / a, -1.0), 1.0)
-                obs[col + 2] = min(max((pos[k, 2] - 0.5 * (hlo + hhi)) / half, -1.0), 1.0)
-                for j in range(3):
-                    obs[col + 3 + j] = min(max(vel[k, j] / vs, -1.0), 1.0)
-                obs[col + 6] = 1.0
-            else:
-                for j in range(SLOT_STATE):
-                    obs[col + j] = 0.0
+            layout.encode_state_slot(obs, col, pos[k], vel[k], alive[k], P[P_ARENA], P[P_HLO], P[P_HHI],
+                                     P[P_VSCALE])
             col += SLOT_STATE
-    for i in range(N):
-        lo, hi = L[2, i], L[3, i]
-        obs[col + i] = min(max(2.0 * (q[i] - lo) / (hi - lo) - 1.0, -1.0), 1.0)
-        obs[col + N + i] = min(max(qd[i] / L[1, i], -1.0), 1.0)
-    obs[col + 2 * N] = 1.0 if strike else 0.0
-    obs[col + 2 * N + 1] = 1.0 if strike_caught else 0.0
+    layout.encode_proprio(obs, col, q, qd, strike, strike_caught, L[2], L[3], L[1])
 
 
 @numba.njit(cache=True)

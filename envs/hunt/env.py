@@ -9,6 +9,7 @@ import numpy as np
 
 from .batch import HuntBatch
 from .config import HuntConfig
+from .layout import N_DOF
 
 
 class HuntingEnv(gym.Env):
@@ -76,7 +77,7 @@ class HuntingEnv(gym.Env):
         self.action_space = self._batch.action_space()
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.config.control_dt))}
         self._viewer = None
-        self._action = np.zeros((1, 7))
+        self._action = np.zeros((1, N_DOF))
         self._rngs: list[np.random.Generator] = []
 
     @property
@@ -104,8 +105,8 @@ class HuntingEnv(gym.Env):
         if not self._rngs:
             raise gym.error.ResetNeeded("call reset() before step()")
         action = np.asarray(action, dtype=np.float64)
-        if action.shape != (7,):
-            raise ValueError(f"action must have shape (7,), got {action.shape}")
+        if action.shape != (N_DOF,):
+            raise ValueError(f"action must have shape ({N_DOF},), got {action.shape}")
         self._action[0] = action
         self._batch.step(self._action, self._rngs)
         stats = self._batch.stats[0]

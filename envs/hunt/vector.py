@@ -19,6 +19,7 @@ from gymnasium.vector.utils import batch_space
 
 from .batch import HuntBatch
 from .config import HuntConfig
+from .layout import N_DOF
 
 
 class HuntingVectorEnv(VectorEnv):
@@ -84,8 +85,8 @@ class HuntingVectorEnv(VectorEnv):
 
     def step(self, actions):
         actions = np.asarray(actions, dtype=np.float64)
-        if actions.shape != (self.num_envs, 7):
-            raise ValueError(f"actions must have shape ({self.num_envs}, 7), got {actions.shape}")
+        if actions.shape != (self.num_envs, N_DOF):
+            raise ValueError(f"actions must have shape ({self.num_envs}, {N_DOF}), got {actions.shape}")
         if not self._was_reset.all():
             raise gym.error.ResetNeeded(f"call reset() before step() (envs {np.flatnonzero(~self._was_reset).tolist()} "
                                         "were never reset)")

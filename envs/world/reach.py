@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from envs.creature import CreatureModel, CreatureParams
+from envs.creature.params import N_DOF
 
 from .params import WorldParams
 
@@ -27,14 +28,14 @@ def head_position(model: CreatureModel, q: np.ndarray) -> np.ndarray:
 
 
 def reach_pose(model: CreatureModel, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A pose (..., 7) putting the tongue tip on each point, and whether it is within the joint limits.
+    """A pose (..., N_DOF) putting the tongue tip on each point, and whether it is within the joint limits.
 
     Body straight below the point at the top of its depth band, jaw and tongue straight up (q5 = pi/2,
     q7 = 0), the jaw extended first.
     """
     points = np.asarray(points, dtype=float)
     lo, hi = model.q_lower, model.q_upper
-    q = np.zeros(points.shape[:-1] + (7,))
+    q = np.zeros(points.shape[:-1] + (N_DOF,))
     q[..., 0] = hi[0]
     q[..., 1] = -points[..., 0]
     q[..., 2] = points[..., 1]
