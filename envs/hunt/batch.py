@@ -30,16 +30,16 @@ class HuntBatch:
         self.K = config.world.max_insects
         self.model = CreatureModel(config.creature)
         self.S = np.zeros(n, dtype=core.state_dtype(self.K))
-        self.P, self.L, self.theta = core.pack(config)
+        self.P, self.theta = core.pack(config)
         self.obs = np.zeros((n, core.obs_size(config)), dtype=np.float32)
-        self.rew = np.zeros((n, len(core.REWARD_TERMS)))
+        self.rew = np.zeros(n, dtype=core.REWARD)
         self._zero_noise = np.zeros((n, self.K, 4))
         self._sigma = config.eye.pixel_noise
         self._noise = np.zeros((n, NOISE_BLOCK, self.K, 4)) if self._sigma > 0 else None
         self._noise_at = np.full(n, NOISE_BLOCK)  # next unused frame of each env's block
         self._all = np.arange(n)
         self._status = np.zeros(n, dtype=np.int64)
-        self.stats = self.S["stats"]  # a view: (n, len(STATS)), refreshed by every step and reset
+        self.stats = self.S["stats"]  # a view: (n,) STATS_RECORD, refreshed by every step and reset
 
     def __setstate__(self, state: dict) -> None:
         """A copy (deepcopy, pickle) gets its own S and the stats view of that S, not a detached array."""
@@ -62,7 +62,7 @@ class HuntBatch:
     # ------------------------------------------------------------------ dynamics
     def reset(self, idx: Sequence[int], rngs: Sequence[np.random.Generator]) -> None:
         """Reset the envs ``idx``, env idx[i] drawing from rngs[i]."""
-        w, lo, hi = self.config.world, self.L[2], self.L[3]
+        w, lo, hi = self.config.world, self.P["q_lower"][0], self.P["q_upper"][0]
         for b, rng in zip(idx, rngs, strict=True):
             ins = spawn(rng, w, 1)
             s = self.S[b:b + 1]
@@ -77,7 +77,7 @@ class HuntBatch:
             self.rew[b] = 0.0
             self._noise_at[b] = NOISE_BLOCK  # a fresh episode starts a fresh block
             noise = self._next_noise(np.array([b]), [rng])
-            core.observe(s, noise, self.P, self.L, self.theta, self.obs[b:b + 1])
+            core.observe(s, noise, self.P, self.theta, self.obs[b:b + 1])
 
     def _next_noise(self, idx: np.ndarray, rngs: Sequence[np.random.Generator]) -> np.ndarray:
         """This frame's pixel noise (len(idx), K, 4) for envs idx, env idx[i] drawing from rngs[i]."""
@@ -120,7 +120,7 @@ class HuntBatch:
         self.S[idx], self.obs[idx], self.rew[idx] = S, obs, rew
 
     def _run(self, S, actions, noise, obs, rew) -> None:
-        status, b = core.step(S, actions, noise, self.P, self.L, self.theta, obs, rew, self._status[:len(S)])
+        status, b = core.step(S, actions, noise, self.P, self.theta, obs, rew, self._status[:len(S)])
         if status == 0:
             return
         if not np.isfinite(actions[b]).all():
@@ -144,7 +144,7 @@ class HuntBatch:
 
     def infos(self, idx: slice | np.ndarray = slice(None)) -> dict[str, np.ndarray]:
         S, rew = self.S[idx], self.rew[idx]
-        info = {name: rew[:, i].copy() for i, name in enumerate(core.REWARD_TERMS)}
+        info = {name: rew[name].copy() for name in core.REWARD_TERMS}
         info.update(
             captures=S["captures"].copy(), insects_spawned=S["spawned"].copy(), insects_left=S["left"].copy(),
             insects_lost=S["lost"].copy(), is_success=S["captures"] == S["spawned"], energy=S["energy"].copy(),
@@ -155,8 +155,9 @@ class HuntBatch:
     def info_one(self, b: int) -> dict[str, float | int | bool]:
         """The same as `infos` for one env, as Python scalars (the single env's fast path)."""
         info = dict(zip(core.REWARD_TERMS, self.rew[b].tolist(), strict=True))
-        captures, spawned, left, lost, energy, first, _ = self.stats[b].tolist()
-        info.update(captures=int(captures), insects_spawned=int(spawned), insects_left=int(left),
-                    insects_lost=int(lost), is_success=captures == spawned, energy=energy,
-                    first_capture_step=int(first))
+        st = dict(zip(core.STATS, self.stats[b].tolist(), strict=True))
+        info.update(captures=int(st["captures"]), insects_spawned=int(st["insects_spawned"]),
+                    insects_left=int(st["insects_left"]), insects_lost=int(st["insects_lost"]),
+                    is_success=st["captures"] == st["insects_spawned"], energy=st["energy"],
+                    first_capture_step=int(st["first_capture_step"]))
         return info

@@ -1,7 +1,9 @@
 """The hunt as pure, batched functions: one fused numba step serves one env and 4096.
 
-State lives in a numpy structured array (one record per env, see `state_dtype`); parameters in flat float
-arrays built once per config (`pack`). `step` advances every env by one control period: action ->
+State lives in a numpy structured array (one record per env, see `state_dtype`); a config's parameters in
+one `PARAMS` record built once per config (`pack`), rewards in `REWARD` records, episode statistics in each
+state record's `STATS_RECORD`; the observation row's layout is `envs.hunt.layout`. `step` advances every
+env by one control period: action ->
 generalized force (torque mode, or velocity mode's computed-torque loop on D, C, g), physics
 (`envs.creature.kernels.advance`: `HuntConfig.physics_substeps` RK4 steps, contacts located inside them)
 with captures along the integrated tip path (`envs.world.insects.capture_segment`), insects
@@ -13,6 +15,7 @@ caller passes each env's pixel noise, drawn from that env's own Generator.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numba
 import numpy as np
@@ -20,7 +23,7 @@ import numpy as np
 from envs.creature import _generated as gen
 from envs.creature import kernels as CK
 from envs.world.insects import capture_segment, move_one
-from envs.world.measure import measure_one
+from envs.world.measure import EYE_RECORD, eye_record, measure_one
 from envs.world.optics import stereo_point
 
 from . import layout
@@ -29,24 +32,40 @@ from .layout import N_DOF, PROPRIO, SLOT_FEATURES, SLOT_STATE  # noqa: F401  (PR
 
 N = N_DOF
 
-# indices into the scalar parameter vector P
-(P_DT, P_NSUB, P_VEL_MODE, P_KV, P_REFRACT, P_NW, P_F, P_C, P_RES, P_BASE, P_EYE_H, P_QUANT, P_ARENA,
- P_HLO, P_HHI, P_LEAVE, P_CAPR, P_STRIKE, P_WCAP, P_WAPP, P_WEN, P_WMISS, P_GAMMA, P_SPARSE, P_OBS,
- P_WATER, P_VSCALE, P_VSUB, P_NP) = range(29)
-OBS_FEATURES, OBS_PIXELS, OBS_STATE = 0.0, 1.0, 2.0
+OBS_FEATURES, OBS_PIXELS, OBS_STATE = 0, 1, 2
+OBS_CODE = {"features": OBS_FEATURES, "pixels": OBS_PIXELS, "state": OBS_STATE}
 
-# reward terms, in this order, in the (B, 4) reward array
-REWARD_TERMS = ("reward_capture", "reward_approach", "reward_energy", "reward_miss")
-# per-env episode statistics, in this order, in each record's ``stats`` field
-STATS = ("captures", "insects_spawned", "insects_left", "insects_lost", "energy", "first_capture_step",
-         "reward")
+# One config's parameters as the kernels read them (``P.control_dt``, ``P.q_lower``): one record, built
+# by `pack`. A field named like a HuntConfig, WorldParams or EyeParams field is copied from it by name;
+# the others are derived in `pack`.
+PARAMS = np.dtype([
+    ("control_dt", "f8"), ("physics_substeps", "i8"),
+    ("velocity_mode", "?"), ("velocity_gain", "f8"), ("velocity_substeps", "i8"),
+    ("eye", EYE_RECORD),  # what `envs.world.measure.measure_one` reads
+    ("arena_half_width", "f8"), ("insect_height_lo", "f8"), ("insect_height_hi", "f8"), ("leave", "?"),
+    ("capture_radius", "f8"), ("velocity_scale", "f8"),  # m/s: insect velocity -> state observation
+    ("strike_threshold", "f8"),
+    ("w_capture", "f8"), ("w_approach", "f8"), ("w_energy", "f8"), ("w_miss", "f8"), ("gamma", "f8"),
+    ("sparse", "?"), ("obs_mode", "i8"), ("water", "?"),
+    ("tau_limit", "f8", (N,)), ("velocity_limit", "f8", (N,)), ("q_lower", "f8", (N,)), ("q_upper", "f8", (N,)),
+])
+
+# reward terms: one field each in the per-env reward record (the info keys, in this order)
+REWARD = np.dtype([("reward_capture", "f8"), ("reward_approach", "f8"), ("reward_energy", "f8"),
+                   ("reward_miss", "f8")])
+REWARD_TERMS = REWARD.names
+# per-env episode statistics, in each state record's ``stats`` record (contiguous: Python reads them in one
+# call)
+STATS_RECORD = np.dtype([("captures", "f8"), ("insects_spawned", "f8"), ("insects_left", "f8"),
+                         ("insects_lost", "f8"), ("energy", "f8"), ("first_capture_step", "f8"), ("reward", "f8")])
+STATS = STATS_RECORD.names
 
 
 @numba.njit(cache=True)
 def _write_stats(s):
     st = s.stats
-    st[0], st[1], st[2], st[3] = s.captures, s.spawned, s.left, s.lost
-    st[4], st[5], st[6] = s.energy, s.first_capture_t, s.reward
+    st.captures, st.insects_spawned, st.insects_left, st.insects_lost = s.captures, s.spawned, s.left, s.lost
+    st.energy, st.first_capture_step, st.reward = s.energy, s.first_capture_t, s.reward
 
 
 def state_dtype(K: int) -> np.dtype:
@@ -58,31 +77,38 @@ def state_dtype(K: int) -> np.dtype:
         ("tip", "f8", (3,)), ("t", "i8"), ("spawned", "i8"), ("captures", "i8"), ("lost", "i8"),
         ("energy", "f8"), ("strike", "u1"), ("strike_caught", "u1"), ("phi", "f8"), ("first_capture_t", "i8"),
         ("left", "i8"), ("reward", "f8"),
-        ("stats", "f8", (len(STATS),)),  # the STATS, contiguous, so Python reads them in one call
+        ("stats", STATS_RECORD),
     ])
 
 
-def pack(cfg: HuntConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(P scalars, L limits (4, 7): tau, velocity, q_lower, q_upper, theta creature params)."""
+def pack(cfg: HuntConfig) -> tuple[np.ndarray, np.ndarray]:
+    """(P, the (1,) `PARAMS` record array; theta, the creature's packed parameters)."""
     w, e, c = cfg.world, cfg.eye, cfg.creature
-    P = np.zeros(P_NP)
-    P[P_DT], P[P_NSUB] = cfg.control_dt, cfg.physics_substeps
-    P[P_VEL_MODE], P[P_KV] = cfg.action_mode == "velocity", cfg.velocity_gain
-    P[P_REFRACT], P[P_NW] = w.refraction, w.n_water
-    P[P_F], P[P_C], P[P_RES] = e.focal_px(), 0.5 * e.resolution, e.resolution
-    P[P_BASE], P[P_EYE_H], P[P_QUANT] = e.baseline, e.eye_height, e.quantize
-    P[P_ARENA], (P[P_HLO], P[P_HHI]) = w.arena_half_width, w.insect_height
-    P[P_LEAVE], P[P_CAPR] = w.boundary == "leave", w.capture_radius
-    P[P_STRIKE] = cfg.strike_threshold
-    P[P_WCAP], P[P_WAPP], P[P_WEN], P[P_WMISS] = cfg.w_capture, cfg.w_approach, cfg.w_energy, cfg.w_miss
-    P[P_GAMMA], P[P_SPARSE] = cfg.gamma, cfg.reward_mode == "sparse"
-    P[P_OBS] = {"features": OBS_FEATURES, "pixels": OBS_PIXELS, "state": OBS_STATE}[cfg.obs_mode]
-    P[P_WATER] = c.has_water
-    P[P_VSCALE] = max(w.speed[1], w.climb_speed, 0.05)
-    P[P_VSUB] = cfg.velocity_substeps
-    L = np.array([cfg.tau_limit, cfg.velocity_limit, c.q_lower, c.q_upper], dtype=np.float64)
+    P = np.zeros(1, dtype=PARAMS)
+    derived = {
+        "velocity_mode": cfg.action_mode == "velocity", "eye": eye_record(w, e)[0],
+        "insect_height_lo": w.insect_height[0], "insect_height_hi": w.insect_height[1],
+        "leave": w.boundary == "leave", "velocity_scale": max(w.speed[1], w.climb_speed, 0.05),
+        "sparse": cfg.reward_mode == "sparse", "obs_mode": OBS_CODE[cfg.obs_mode], "water": c.has_water,
+        "q_lower": c.q_lower, "q_upper": c.q_upper,
+    }
+    for name in PARAMS.names:
+        if name in derived:
+            P[name] = derived[name]
+        else:
+            P[name] = next(getattr(o, name) for o in (cfg, w, e) if hasattr(o, name))
     theta = CK.pack(c.rigid_vector(), c.armature_vector(), c.water_arrays())
-    return P, L, theta
+    return P, theta
+
+
+Limits = namedtuple("Limits", ["tau", "velocity", "lo", "hi"])
+
+
+@numba.njit(cache=True)
+def _limits(P):
+    """Contiguous copies of the record's limit arrays (record fields are any-layout views in numba, slower
+    in the integrator's loops)."""
+    return Limits(P.tau_limit.copy(), P.velocity_limit.copy(), P.q_lower.copy(), P.q_upper.copy())
 
 
 def obs_size(cfg: HuntConfig) -> int:
@@ -93,10 +119,11 @@ def obs_size(cfg: HuntConfig) -> int:
 def _eyes(q, p, P, pos_buf, out):
     """Eye positions (2, 3): first tongue joint = body centre (mass point 0) + a4, then +-baseline/2 in y."""
     gen.mass_positions(q, p, pos_buf)
+    cam = P.eye
     for e in range(2):
         out[e, 0] = pos_buf[0, 0]
-        out[e, 1] = pos_buf[0, 1] + (e - 0.5) * P[P_BASE]
-        out[e, 2] = pos_buf[0, 2] + p[4] + P[P_EYE_H]
+        out[e, 1] = pos_buf[0, 1] + (e - 0.5) * cam.baseline
+        out[e, 2] = pos_buf[0, 2] + p[4] + cam.eye_height
 
 
 @numba.njit(cache=True)
@@ -112,25 +139,28 @@ def _potential(pos, alive, tip):
 
 
 @numba.njit(cache=True)
-def _observe(q, qd, pos, vel, alive, uv, vis, flow, dist, t, strike, strike_caught, P, L, eyes, noise, obs,
-             buf):
+def _observe(s, q, qd, pos, vel, alive, P, lim, eyes, noise, obs, buf):
     """Measure through the eyes, then write the observation row (features / state / proprioception).
 
-    Record fields come in as arrays: numba rebuilds a nested array's view on every record access.
+    q, qd, pos, vel, alive: the env's current values (the step works on contiguous copies of the record's);
+    the measurement lands in the record ``s`` (uv, vis, flow, dist). Record fields are taken once: numba
+    rebuilds a nested array's view on every record access.
     """
+    uv, vis, flow, dist = s.uv, s.vis, s.flow, s.dist
     K = alive.shape[0]
     uv_old, vis_old, front, key, order, point = buf
     uv_old[:] = uv
     vis_old[:] = vis
-    measure_one(eyes, pos, alive, noise, P[P_QUANT] > 0.5, P[P_NW], P[P_REFRACT] > 0.5, P[P_F], P[P_C],
-                P[P_RES], uv, vis, dist, front)
-    inv_dt = 1.0 / P[P_DT]
+    cam = P.eye
+    measure_one(eyes, pos, alive, noise, cam, uv, vis, dist, front)
+    inv_dt = 1.0 / P.control_dt
+    t = s.t
     for k in range(K):
         both = vis_old[k] and vis[k] and t > 0
         for j in range(4):
             flow[k, j] = (uv[k, j] - uv_old[k, j]) * inv_dt if both else 0.0
-    mode = P[P_OBS]
-    f, c, base, nw = P[P_F], P[P_C], P[P_BASE], P[P_NW]
+    mode = P.obs_mode
+    f, c, base, nw = cam.focal_px, cam.centre, cam.baseline, cam.n_water
     # sort slots nearest first: by stereo range (constant-corrected) for features, true range for state
     for k in range(K):
         order[k] = k
@@ -149,7 +179,7 @@ def _observe(q, qd, pos, vel, alive, uv, vis, flow, dist, t, strike, strike_caug
             j -= 1
     col = 0
     if mode == OBS_FEATURES:
-        fs = 1.0 / P[P_RES]  # flow of one image width per second -> 1
+        fs = 1.0 / cam.resolution  # flow of one image width per second -> 1
         for i in range(K):
             k = order[i]
             layout.encode_features_slot(obs, col, uv[k], flow[k], vis[k], c, fs)
@@ -157,10 +187,10 @@ def _observe(q, qd, pos, vel, alive, uv, vis, flow, dist, t, strike, strike_caug
     elif mode == OBS_STATE:
         for i in range(K):
             k = order[i]
-            layout.encode_state_slot(obs, col, pos[k], vel[k], alive[k], P[P_ARENA], P[P_HLO], P[P_HHI],
-                                     P[P_VSCALE])
+            layout.encode_state_slot(obs, col, pos[k], vel[k], alive[k], P.arena_half_width, P.insect_height_lo,
+                                     P.insect_height_hi, P.velocity_scale)
             col += SLOT_STATE
-    layout.encode_proprio(obs, col, q, qd, strike, strike_caught, L[2], L[3], L[1])
+    layout.encode_proprio(obs, col, q, qd, s.strike, s.strike_caught, lim.lo, lim.hi, lim.velocity)
 
 
 @numba.njit(cache=True)
@@ -170,9 +200,11 @@ def _obs_buffers(K):
 
 
 @numba.njit(cache=True)
-def observe(S, noise, P, L, theta, obs):
+def observe(S, noise, P, theta, obs):
     """Observation of freshly reset envs (t = 0: no flow yet); also sets the tip, potential and count."""
     p, arm, w = CK.unpack(theta)
+    prm = P[0]
+    lim = _limits(prm)
     K = S[0].alive.shape[0]
     eyes = np.empty((2, 3))
     pos_buf = np.empty((2, 3))
@@ -186,29 +218,30 @@ def observe(S, noise, P, L, theta, obs):
         s.phi = _potential(pos, alive, tip)
         s.left = np.sum(alive)
         _write_stats(s)
-        _eyes(q, p, P, pos_buf, eyes)
-        _observe(q, s.qd, pos, s.vel, alive, s.uv, s.vis, s.flow, s.dist, s.t, s.strike, s.strike_caught, P, L,
-                 eyes, noise[b], obs[b], buf)
+        _eyes(q, p, prm, pos_buf, eyes)
+        _observe(s, q, s.qd, pos, s.vel, alive, prm, lim, eyes, noise[b], obs[b], buf)
 
 
 @numba.njit(cache=True)
-def _computed_torque(q, qd, action, P, L, p, arm, w, D, h, jac, pos, tau, scratch):
+def _computed_torque(q, qd, action, P, lim, body, D, h, jac, pos, tau, scratch):
     """tau = D(q) K_v (qd* - qd) + C qd + g - Q_water, clipped to the actuator limits (velocity mode).
 
     The creature knows its own body in water: buoyancy, and the drag that matters for its light tongue.
     """
+    p, arm, w = body
+    vlim, tlim, kv = lim.velocity, lim.tau, P.velocity_gain
     CK.inertia(q, p, arm, D)
     gen.bias(q, qd, p, h)
-    if P[P_WATER] > 0.5:
+    if P.water:
         CK.water_force(q, qd, p, w, jac, pos, scratch)
         for i in range(N):
             h[i] -= scratch[i]
     for i in range(N):
         acc = 0.0
         for j in range(N):
-            target = min(max(action[j], -1.0), 1.0) * L[1, j]
-            acc += D[i, j] * P[P_KV] * (target - qd[j])
-        tau[i] = min(max(acc + h[i], -L[0, i]), L[0, i])
+            target = min(max(action[j], -1.0), 1.0) * vlim[j]
+            acc += D[i, j] * kv * (target - qd[j])
+        tau[i] = min(max(acc + h[i], -tlim[i]), tlim[i])
 
 
 @numba.njit(cache=True)
@@ -222,23 +255,25 @@ def _tip_at(q0, v0, q1, v1, h, frac, p, qa, T, out):
 
 
 @numba.njit(cache=True)
-def _hunt_physics(q, qd, tau, t_start, duration, h, P, L, p, arm, w, pos, vel, alive, caught, work, path):
+def _hunt_physics(q, qd, tau, t_start, duration, h, P, lim, body, pos, vel, alive, caught, work, path):
     """Integrate (q, qd) for ``duration`` s from t_start (s into the control period) with tau held, in RK4
     steps of at most h, and catch along the way: every step's tip path (its Hermite dense output, in
     straight pieces of at most PATH_PIECE) is checked against the insects flying at pos + vel t.
     Returns (status, captures)."""
+    p, arm, w = body
     qa, T, tip_a, tip_b, tip_m, tip_e = path
     q0, v0, v_end = work[CK.WORK_Q0], work[CK.WORK_V0], work[CK.WORK_V_END]
     work[CK.WORK_META][0] = 0.0
-    water = P[P_WATER] > 0.5
-    radius = P[P_CAPR]
+    water = P.water
+    radius = P.capture_radius
+    lo, hi = lim.lo, lim.hi
     t = 0.0
     n = 0
     gen.fk(q, p, T)
     for i in range(3):
         tip_a[i] = T[i, 3]
     while duration - t > 1e-9 * h:
-        status, taken = CK.advance(q, qd, tau, p, arm, w, water, L[2], L[3], True, min(h, duration - t), work)
+        status, taken = CK.advance(q, qd, tau, p, arm, w, water, lo, hi, True, min(h, duration - t), work)
         if status != CK.OK:
             return status, n
         # the step's tip path: its length through the midpoint, then that many straight pieces
@@ -271,11 +306,12 @@ PATH_PIECE = 0.002  # m: longest straight piece of the tip path that capture che
 
 
 @numba.njit(cache=True)
-def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -> int:
+def _step_one(s, action, noise, P, lim, body, obs, rew, work, buf, scratch) -> int:
     """One env's control period (see `step`). Returns a creature-kernel status."""
     D, h, tau, q_old, T, eyes, pos_buf, lost, caught, jac, path = scratch
+    p = body[0]
     K = noise.shape[0]
-    dt = P[P_DT]
+    dt = P.control_dt
     # work on contiguous copies: numba types record fields as any-layout arrays, which cost more in the
     # hot loops; they are written back at the end
     q, qd, pos, vel, alive, tip = s.q.copy(), s.qd.copy(), s.pos.copy(), s.vel.copy(), s.alive.copy(), s.tip.copy()
@@ -286,18 +322,18 @@ def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -
     # along its integrated path while the insects fly straight (they turn only at the step's end)
     for k in range(K):
         caught[k] = False
-    hs = dt / P[P_NSUB]
+    hs = dt / P.physics_substeps
     q0 = q.copy()
     e_step = 0.0
     n_caught = 0
-    if P[P_VEL_MODE] > 0.5:
+    if P.velocity_mode:
         # velocity mode: the computed-torque loop runs at its own rate, tau recomputed every 1/n_loop of
         # the step (a 50 Hz zero-order hold is too slow for the featherweight tongue joints)
-        n_loop = int(P[P_VSUB])
+        n_loop = P.velocity_substeps
         for j in range(n_loop):
-            _computed_torque(q, qd, action, P, L, p, arm, w, D, h, jac, pos_buf, tau, q_old)
+            _computed_torque(q, qd, action, P, lim, body, D, h, jac, pos_buf, tau, q_old)
             q_old[:] = q
-            status, got = _hunt_physics(q, qd, tau, j * dt / n_loop, dt / n_loop, hs, P, L, p, arm, w, pos, vel,
+            status, got = _hunt_physics(q, qd, tau, j * dt / n_loop, dt / n_loop, hs, P, lim, body, pos, vel,
                                         alive, caught, work, path)
             if status != CK.OK:
                 return status
@@ -305,10 +341,11 @@ def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -
             for i in range(N):
                 e_step += abs(tau[i] * (q[i] - q_old[i]))
     else:
+        tlim = lim.tau
         for i in range(N):
-            tau[i] = min(max(action[i], -1.0), 1.0) * L[0, i]
-        status, n_caught = _hunt_physics(q, qd, tau, 0.0, dt, hs, P, L, p, arm, w, pos, vel, alive, caught,
-                                         work, path)
+            tau[i] = min(max(action[i], -1.0), 1.0) * tlim[i]
+        status, n_caught = _hunt_physics(q, qd, tau, 0.0, dt, hs, P, lim, body, pos, vel, alive, caught, work,
+                                         path)
         if status != CK.OK:
             return status
         for i in range(N):
@@ -319,7 +356,8 @@ def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -
     for i in range(3):
         tip[i] = T[i, 3]
     # the insects left fly on
-    s.lost += move_one(pos, vel, alive, dt, P[P_ARENA], P[P_HLO], P[P_HHI], P[P_LEAVE] > 0.5, lost)
+    s.lost += move_one(pos, vel, alive, dt, P.arena_half_width, P.insect_height_lo, P.insect_height_hi, P.leave,
+                       lost)
     if n_caught > 0 and s.captures == 0:
         s.first_capture_t = s.t + 1
     s.captures += n_caught
@@ -329,7 +367,7 @@ def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -
     s.left = left
     # strikes: the tongue going out past the threshold and back; a strike that caught nothing is a miss
     miss = False
-    out = q[6] > P[P_STRIKE]
+    out = q[6] > P.strike_threshold
     if out and not s.strike:
         s.strike = 1
         s.strike_caught = 0
@@ -339,21 +377,20 @@ def _step_one(s, action, noise, P, L, p, arm, w, obs, rew, work, buf, scratch) -
         miss = not s.strike_caught
         s.strike = 0
     s.t += 1
-    # rewards
+    # rewards: one field of the REWARD record each
     phi_new = _potential(pos, alive, tip)
-    r_cap = P[P_WCAP] * n_caught
-    if P[P_SPARSE] > 0.5:
-        rew[0], rew[1], rew[2], rew[3] = r_cap, 0.0, 0.0, 0.0
+    r_cap = P.w_capture * n_caught
+    if P.sparse:
+        rew.reward_capture, rew.reward_approach, rew.reward_energy, rew.reward_miss = r_cap, 0.0, 0.0, 0.0
     else:
-        rew[0] = r_cap
-        rew[1] = P[P_WAPP] * (P[P_GAMMA] * phi_new - s.phi)
-        rew[2] = -P[P_WEN] * e_step
-        rew[3] = -P[P_WMISS] if miss else 0.0
-    s.reward = rew[0] + rew[1] + rew[2] + rew[3]
+        rew.reward_capture = r_cap
+        rew.reward_approach = P.w_approach * (P.gamma * phi_new - s.phi)
+        rew.reward_energy = -P.w_energy * e_step
+        rew.reward_miss = -P.w_miss if miss else 0.0
+    s.reward = rew.reward_capture + rew.reward_approach + rew.reward_energy + rew.reward_miss
     s.phi = phi_new
     _eyes(q, p, P, pos_buf, eyes)
-    _observe(q, qd, pos, vel, alive, s.uv, s.vis, s.flow, s.dist, s.t, s.strike, s.strike_caught, P, L,
-             eyes, noise, obs, buf)
+    _observe(s, q, qd, pos, vel, alive, P, lim, eyes, noise, obs, buf)
     s.q[:], s.qd[:], s.pos[:], s.vel[:], s.alive[:], s.tip[:] = q, qd, pos, vel, alive, tip
     _write_stats(s)
     return CK.OK
@@ -367,46 +404,48 @@ def _scratch(K):
 
 
 @numba.njit(cache=True)
-def _step_range(S, action, noise, P, L, theta, obs, rew, status, lo, hi):
+def _step_range(S, action, noise, P, theta, obs, rew, status, lo, hi):
     """Step envs lo..hi-1; status[b] gets each env's code. Returns the first failing env, or -1."""
-    p, arm, w = CK.unpack(theta)
+    body = CK.unpack(theta)
+    prm = P[0]
+    lim = _limits(prm)
     K = noise.shape[1]
     work = CK.make_work()
     buf = _obs_buffers(K)
     scratch = _scratch(K)
     first = -1
     for b in range(lo, hi):
-        status[b] = _step_one(S[b], action[b], noise[b], P, L, p, arm, w, obs[b], rew[b], work, buf, scratch)
+        status[b] = _step_one(S[b], action[b], noise[b], prm, lim, body, obs[b], rew[b], work, buf, scratch)
         if status[b] != CK.OK and first < 0:
             first = b
     return first
 
 
 @numba.njit(cache=True, parallel=True)
-def _step_parallel(S, action, noise, P, L, theta, obs, rew, status, n_chunks):
+def _step_parallel(S, action, noise, P, theta, obs, rew, status, n_chunks):
     B = S.shape[0]
     for c in numba.prange(n_chunks):
-        _step_range(S, action, noise, P, L, theta, obs, rew, status, c * B // n_chunks, (c + 1) * B // n_chunks)
+        _step_range(S, action, noise, P, theta, obs, rew, status, c * B // n_chunks, (c + 1) * B // n_chunks)
     for b in range(B):
         if status[b] != CK.OK:
             return b
     return -1
 
 
-def step(S: np.ndarray, action: np.ndarray, noise: np.ndarray, P: np.ndarray, L: np.ndarray,
-         theta: np.ndarray, obs: np.ndarray, rew: np.ndarray, status: np.ndarray) -> tuple[int, int]:
+def step(S: np.ndarray, action: np.ndarray, noise: np.ndarray, P: np.ndarray, theta: np.ndarray,
+         obs: np.ndarray, rew: np.ndarray, status: np.ndarray) -> tuple[int, int]:
     """Advance every env by one control period. Returns (status, env index) like the creature kernels.
 
-    action (B, 7) in [-1, 1] (clipped; NaN/inf -> NONFINITE), noise (B, K, 4) px, obs (B, obs_size) out,
-    rew (B, 4) out, status (B,) int64 scratch; each env's total reward goes to its ``reward`` field. Large
-    batches run in parallel chunks (each with its own scratch buffers); small ones serially, where
-    threads would cost more.
+    action (B, N_DOF) in [-1, 1] (clipped; NaN/inf -> NONFINITE), noise (B, K, 4) px, P the (1,) `PARAMS`
+    record array, obs (B, obs_size) out, rew (B,) `REWARD` records out, status (B,) int64 scratch; each
+    env's total reward goes to its ``reward`` field. Large batches run in parallel chunks (each with its
+    own scratch buffers); small ones serially, where threads would cost more.
     """
     B = S.shape[0]
     if B >= PARALLEL_MIN_BATCH:
-        first = _step_parallel(S, action, noise, P, L, theta, obs, rew, status, min(B, 4 * numba.get_num_threads()))
+        first = _step_parallel(S, action, noise, P, theta, obs, rew, status, min(B, 4 * numba.get_num_threads()))
     else:
-        first = _step_range(S, action, noise, P, L, theta, obs, rew, status, 0, B)
+        first = _step_range(S, action, noise, P, theta, obs, rew, status, 0, B)
     return (CK.OK, -1) if first < 0 else (int(status[first]), int(first))
 
 

@@ -110,8 +110,8 @@ class HuntingEnv(gym.Env):
         self._action[0] = action
         self._batch.step(self._action, self._rngs)
         stats = self._batch.stats[0]
-        terminated = bool(stats[2] == 0)  # insects_left
-        reward = float(stats[6])
+        terminated = bool(stats["insects_left"] == 0)
+        reward = float(stats["reward"])
         if self.render_mode == "human":
             self.render()
         return self._obs(), reward, terminated, False, self._info()

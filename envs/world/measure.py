@@ -20,10 +20,30 @@ class StereoMeasurement(NamedTuple):
     eyes: np.ndarray  # (B, 2, 3) m: where the eyes were
 
 
+# The eyes as the kernels read them: one record built from (WorldParams, EyeParams) by `eye_record`
+EYE_RECORD = np.dtype([
+    ("n_water", "f8"), ("refraction", "?"),  # the world's water surface
+    ("focal_px", "f8"), ("centre", "f8"), ("resolution", "f8"),  # px: f, the image centre, the image width
+    ("baseline", "f8"), ("eye_height", "f8"), ("quantize", "?"),
+])
+
+
+def eye_record(world: WorldParams, eye: EyeParams) -> np.ndarray:
+    """The (1,) `EYE_RECORD` array of these eyes in this world."""
+    r = np.zeros(1, dtype=EYE_RECORD)
+    r["n_water"], r["refraction"] = world.n_water, world.refraction
+    r["focal_px"], r["centre"], r["resolution"] = eye.focal_px(), 0.5 * eye.resolution, eye.resolution
+    r["baseline"], r["eye_height"], r["quantize"] = eye.baseline, eye.eye_height, eye.quantize
+    return r
+
+
 @numba.njit(cache=True)
-def measure_one(eyes, pts, alive, noise, quantize, n, refract, f, c, size, uv, vis, dist, front):
-    """One env's measurement: projection, additive pixel noise (K, 4), quantization, visibility."""
-    project_one(eyes, pts, alive, n, refract, f, c, uv, dist, front)
+def measure_one(eyes, pts, alive, noise, cam, uv, vis, dist, front):
+    """One env's measurement: projection, additive pixel noise (K, 4), quantization, visibility.
+
+    ``cam`` is an `EYE_RECORD`."""
+    quantize, size = cam.quantize, cam.resolution
+    project_one(eyes, pts, alive, cam.n_water, cam.refraction, cam.focal_px, cam.centre, uv, dist, front)
     for k in range(pts.shape[0]):
         ok = alive[k] and front[k]
         for j in range(4):
@@ -39,10 +59,9 @@ def measure_one(eyes, pts, alive, noise, quantize, n, refract, f, c, size, uv, v
 
 
 @numba.njit(cache=True, parallel=True)
-def _measure_batch(eyes, pts, alive, noise, quantize, n, refract, f, c, size, uv, vis, dist, front):
-    for b in numba.prange(pts.shape[0]):
-        measure_one(eyes[b], pts[b], alive[b], noise[b], quantize, n, refract, f, c, size, uv[b], vis[b],
-                    dist[b], front[b])
+def _measure_batch(eyes, pts, alive, noise, cam, uv, vis, dist, front):
+    for b in numba.prange(pts.shape[0]):  # cam[0] inside the loop: numba's parfors pass no record across
+        measure_one(eyes[b], pts[b], alive[b], noise[b], cam[0], uv[b], vis[b], dist[b], front[b])
 
 
 def pixel_noise(rng: np.random.Generator | Sequence[np.random.Generator], shape: tuple[int, ...],
@@ -82,9 +101,8 @@ def measure(rng: np.random.Generator | Sequence[np.random.Generator], head: np.n
     dist = np.empty((B, K, 2))
     front = np.empty((B, K), dtype=np.bool_)
     pos = np.ascontiguousarray(insects.pos, dtype=np.float64)
-    _measure_batch(eyes, pos, np.ascontiguousarray(insects.alive), noise, eye.quantize, world.n_water,
-                   world.refraction, eye.focal_px(), 0.5 * eye.resolution, float(eye.resolution), uv, vis,
-                   dist, front)
+    _measure_batch(eyes, pos, np.ascontiguousarray(insects.alive), noise, eye_record(world, eye), uv, vis, dist,
+                   front)
     return StereoMeasurement(uv, vis, dist, eyes)
 
 
