@@ -31,6 +31,7 @@ from envs.hunt import layout
 from envs.hunt.config import HuntConfig
 from envs.hunt.layout import N_DOF
 from envs.world import eye_positions, head_position, triangulate
+from envs.world.optics import stereo_depth, stereo_point_sigma
 
 from .tracking import InsectTracker
 
@@ -115,12 +116,11 @@ class VisualServoAgent:
     def _perceive(self, d: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         head = head_position(self.model, d["q"])
         eyes = eye_positions(head, self.config.eye)
-        pts, ok = triangulate(d["uv"], eyes, self.config.eye, "constant", self.config.world.n_water)
+        eye, n_water = self.config.eye, self.config.world.n_water
+        pts, ok = triangulate(d["uv"], eyes, eye, "constant", n_water)
         ok &= d["visible"]
-        Z = np.maximum(self.f * self.b / np.maximum(d["uv"][..., 0] - d["uv"][..., 2], 1e-6), 1e-3)
-        s_lat = Z * self.sigma_px / self.f
-        s_z = Z**2 * np.sqrt(2.0) * self.sigma_px / (self.f * self.b) / self.config.world.n_water
-        sigma = np.stack([s_lat, s_lat, s_z], axis=-1) + 1e-4
+        Z = np.maximum(stereo_depth(d["uv"], eye, min_disparity=1e-6), 1e-3)
+        sigma = stereo_point_sigma(Z, eye, self.sigma_px, n_water) + 1e-4
         self.tracker.predict()
         self.tracker.update(pts, ok, sigma)
         return head, eyes
@@ -180,9 +180,8 @@ class VisualServoAgent:
         k = self.tracker.matched[idx, np.maximum(self.target, 0)]
         seen = has & (k >= 0)
         uv = d["uv"][idx, np.maximum(k, 0)]
-        disp = uv[:, 0] - uv[:, 2]
-        seen &= disp > 1e-6
-        Z = np.where(seen, self.f * self.b / np.where(seen, disp, 1.0), Z)
+        seen &= uv[:, 0] - uv[:, 2] > 1e-6
+        Z = np.where(seen, stereo_depth(uv, self.config.eye, min_disparity=1e-6), Z)
         e_x = np.where(seen, (0.5 * (uv[:, 0] + uv[:, 2]) - self.c) / self.f, e_x)
         e_y = np.where(seen, (0.5 * (uv[:, 1] + uv[:, 3]) - self.c) / self.f, e_y)
         vc_x, vc_y = g.ibvs_gain * Z * e_x, g.ibvs_gain * Z * e_y

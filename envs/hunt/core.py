@@ -23,8 +23,9 @@ import numpy as np
 from envs.creature import _generated as gen
 from envs.creature import kernels as CK
 from envs.world.insects import capture_segment, move_one
-from envs.world.measure import EYE_RECORD, eye_record, measure_one
-from envs.world.optics import stereo_point
+from envs.world.measure import EYE_RECORD, eye_record, flow_one, measure_one
+from envs.world.optics import place_eyes, stereo_point
+from envs.world.reach import head_one
 
 from . import layout
 from .config import HuntConfig
@@ -116,14 +117,10 @@ def obs_size(cfg: HuntConfig) -> int:
 
 
 @numba.njit(cache=True)
-def _eyes(q, p, P, pos_buf, out):
-    """Eye positions (2, 3): first tongue joint = body centre (mass point 0) + a4, then +-baseline/2 in y."""
-    gen.mass_positions(q, p, pos_buf)
-    cam = P.eye
-    for e in range(2):
-        out[e, 0] = pos_buf[0, 0]
-        out[e, 1] = pos_buf[0, 1] + (e - 0.5) * cam.baseline
-        out[e, 2] = pos_buf[0, 2] + p[4] + cam.eye_height
+def _eyes(q, p, P, pos_buf, head, out):
+    """Eye positions out (2, 3) at pose q: `envs.world.reach.head_one`, then `envs.world.optics.place_eyes`."""
+    head_one(q, p, pos_buf, head)
+    place_eyes(head, P.eye.baseline, P.eye.eye_height, out)
 
 
 @numba.njit(cache=True)
@@ -153,12 +150,10 @@ def _observe(s, q, qd, pos, vel, alive, P, lim, eyes, noise, obs, buf):
     vis_old[:] = vis
     cam = P.eye
     measure_one(eyes, pos, alive, noise, cam, uv, vis, dist, front)
-    inv_dt = 1.0 / P.control_dt
-    t = s.t
-    for k in range(K):
-        both = vis_old[k] and vis[k] and t > 0
-        for j in range(4):
-            flow[k, j] = (uv[k, j] - uv_old[k, j]) * inv_dt if both else 0.0
+    if s.t > 0:
+        flow_one(uv_old, vis_old, uv, vis, 1.0 / P.control_dt, flow)
+    else:  # a fresh episode has no previous frame
+        flow[:] = 0.0
     mode = P.obs_mode
     f, c, base, nw = cam.focal_px, cam.centre, cam.baseline, cam.n_water
     # sort slots nearest first: by stereo range (constant-corrected) for features, true range for state
@@ -208,6 +203,7 @@ def observe(S, noise, P, theta, obs):
     K = S[0].alive.shape[0]
     eyes = np.empty((2, 3))
     pos_buf = np.empty((2, 3))
+    head = np.empty(3)
     T = np.empty((4, 4))
     buf = _obs_buffers(K)
     for b in range(S.shape[0]):
@@ -218,7 +214,7 @@ def observe(S, noise, P, theta, obs):
         s.phi = _potential(pos, alive, tip)
         s.left = np.sum(alive)
         _write_stats(s)
-        _eyes(q, p, prm, pos_buf, eyes)
+        _eyes(q, p, prm, pos_buf, head, eyes)
         _observe(s, q, s.qd, pos, s.vel, alive, prm, lim, eyes, noise[b], obs[b], buf)
 
 
@@ -308,7 +304,7 @@ PATH_PIECE = 0.002  # m: longest straight piece of the tip path that capture che
 @numba.njit(cache=True)
 def _step_one(s, action, noise, P, lim, body, obs, rew, work, buf, scratch) -> int:
     """One env's control period (see `step`). Returns a creature-kernel status."""
-    D, h, tau, q_old, T, eyes, pos_buf, lost, caught, jac, path = scratch
+    D, h, tau, q_old, T, eyes, pos_buf, head, lost, caught, jac, path = scratch
     p = body[0]
     K = noise.shape[0]
     dt = P.control_dt
@@ -389,7 +385,7 @@ def _step_one(s, action, noise, P, lim, body, obs, rew, work, buf, scratch) -> i
         rew.reward_miss = -P.w_miss if miss else 0.0
     s.reward = rew.reward_capture + rew.reward_approach + rew.reward_energy + rew.reward_miss
     s.phi = phi_new
-    _eyes(q, p, P, pos_buf, eyes)
+    _eyes(q, p, P, pos_buf, head, eyes)
     _observe(s, q, qd, pos, vel, alive, P, lim, eyes, noise, obs, buf)
     s.q[:], s.qd[:], s.pos[:], s.vel[:], s.alive[:], s.tip[:] = q, qd, pos, vel, alive, tip
     _write_stats(s)
@@ -399,7 +395,8 @@ def _step_one(s, action, noise, P, lim, body, obs, rew, work, buf, scratch) -> i
 @numba.njit(cache=True)
 def _scratch(K):
     return (np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), np.empty((4, 4)), np.empty((2, 3)),
-            np.empty((2, 3)), np.empty(K, dtype=np.bool_), np.empty(K, dtype=np.bool_), np.empty((CK.NM, 3, N)),
+            np.empty((2, 3)), np.empty(3), np.empty(K, dtype=np.bool_), np.empty(K, dtype=np.bool_),
+            np.empty((CK.NM, 3, N)),
             (np.empty(N), np.empty((4, 4)), np.empty(3), np.empty(3), np.empty(3), np.empty(3)))
 
 

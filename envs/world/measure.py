@@ -106,10 +106,28 @@ def measure(rng: np.random.Generator | Sequence[np.random.Generator], head: np.n
     return StereoMeasurement(uv, vis, dist, eyes)
 
 
+@numba.njit(cache=True)
+def flow_one(uv_old, vis_old, uv, vis, inv_dt, flow):
+    """Optical flow, for the env kernel and `optical_flow` alike: image velocity flow (K, 4) px/s of each
+    insect seen in both frames (uv_old, vis_old then uv, vis; inv_dt = 1 / frame interval), 0 elsewhere."""
+    for k in range(uv.shape[0]):
+        both = vis_old[k] and vis[k]
+        for j in range(uv.shape[1]):
+            flow[k, j] = (uv[k, j] - uv_old[k, j]) * inv_dt if both else 0.0
+
+
+@numba.njit(cache=True)
+def _flow_batch(uv_old, vis_old, uv, vis, inv_dt, flow):
+    for b in range(uv.shape[0]):
+        flow_one(uv_old[b], vis_old[b], uv[b], vis[b], inv_dt, flow[b])
+
+
 def optical_flow(prev: StereoMeasurement, now: StereoMeasurement, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Image velocity (B, K, 4) in px/s of each insect seen in both frames, and that mask (B, K)."""
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be > 0 s, got {dt!r}")
     valid = prev.visible & now.visible
-    flow = np.where(valid[..., None], (now.uv - prev.uv) / dt, 0.0)
+    flow = np.empty(np.shape(now.uv))
+    _flow_batch(np.ascontiguousarray(prev.uv, dtype=np.float64), np.ascontiguousarray(prev.visible),
+                np.ascontiguousarray(now.uv, dtype=np.float64), np.ascontiguousarray(now.visible), 1.0 / dt, flow)
     return flow, valid

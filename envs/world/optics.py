@@ -33,15 +33,35 @@ def snell_window_half_angle(n: float) -> float:
     return math.asin(1.0 / n)
 
 
+@numba.njit(cache=True)
+def place_eyes(head, baseline, eye_height, out):
+    """The eyes' geometry, for the env kernel and `eye_positions` alike: (left, right) eye positions
+    out (2, 3) for a head position (3,), -+baseline/2 along world y and eye_height up."""
+    for e in range(2):
+        out[e, 0] = head[0]
+        out[e, 1] = head[1] + (e - 0.5) * baseline
+        out[e, 2] = head[2] + eye_height
+
+
+@numba.njit(cache=True)
+def _place_eyes_batch(heads, baseline, eye_height, out):
+    for b in range(heads.shape[0]):
+        place_eyes(heads[b], baseline, eye_height, out[b])
+
+
 def eye_positions(head: np.ndarray, eye: EyeParams) -> np.ndarray:
     """World positions (..., 2, 3) of the (left, right) eyes for head positions (..., 3).
 
-    ``head`` is the origin of DH frame 4 (the first tongue joint): body centre + (0, 0, a4).
+    ``head`` is the origin of DH frame 4 (the first tongue joint): body centre + (0, 0, a4), see
+    `envs.world.reach.head_position`.
     """
     head = np.asarray(head, dtype=float)
-    half = 0.5 * eye.baseline
-    offsets = np.array([[0.0, -half, eye.eye_height], [0.0, half, eye.eye_height]])
-    return head[..., None, :] + offsets
+    if head.ndim == 0 or head.shape[-1] != 3:
+        raise ValueError(f"head must have shape (..., 3), got {head.shape}")
+    heads = np.ascontiguousarray(head.reshape(-1, 3))
+    out = np.empty((len(heads), 2, 3))
+    _place_eyes_batch(heads, float(eye.baseline), float(eye.eye_height), out)
+    return out.reshape(*head.shape[:-1], 2, 3)
 
 
 @numba.njit(cache=True)
@@ -270,9 +290,24 @@ def _triangulate_refracted(uv: np.ndarray, eyes: np.ndarray, eye: EyeParams, n: 
     return pts, ok
 
 
+def stereo_depth(uv: np.ndarray, eye: EyeParams, min_disparity: float = 1e-9) -> np.ndarray:
+    """Depth Z = f b / (uL - uR) (m, along the optical axis, apparent: before any refraction correction) of
+    stereo pixels (..., 4), the disparity clamped below at ``min_disparity`` px (`stereo_point`'s formula)."""
+    uv = np.asarray(uv, dtype=float)
+    return eye.focal_px() * eye.baseline / np.maximum(uv[..., 0] - uv[..., 2], min_disparity)
+
+
 def stereo_depth_sigma(depth: np.ndarray, eye: EyeParams, pixel_sigma: float) -> np.ndarray:
     """First-order std of stereo depth Z: Z^2 sigma_disparity / (f b), sigma_disparity = sqrt(2) sigma."""
     return np.asarray(depth) ** 2 * math.sqrt(2.0) * pixel_sigma / (eye.focal_px() * eye.baseline)
+
+
+def stereo_point_sigma(depth: np.ndarray, eye: EyeParams, pixel_sigma: float, n_water: float) -> np.ndarray:
+    """First-order std (..., 3) of a `stereo_point` with the constant correction at apparent depth Z (...):
+    Z sigma / f across the axis (x, y), `stereo_depth_sigma` / n along it (z)."""
+    depth = np.asarray(depth)
+    lateral = depth * pixel_sigma / eye.focal_px()
+    return np.stack([lateral, lateral, stereo_depth_sigma(depth, eye, pixel_sigma) / n_water], axis=-1)
 
 
 def constant_correction_errors(world: WorldParams, eye: EyeParams,
