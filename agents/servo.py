@@ -41,29 +41,34 @@ APPROACH, STRIKE, RETRACT = 0, 1, 2
 
 @dataclass(frozen=True)
 class ServoGains:
-    ibvs_gain: float = 8.0
-    max_body_speed: float = 0.65
-    body_velocity_gain: float = 25.0
-    heave_kp: float = 60.0
-    heave_kd: float = 15.0
-    joint_kp: float = 120.0
-    joint_kd: float = 22.0
-    depth_margin: float = 0.004
-    strike_tolerance: float = 0.008
-    strike_overshoot: float = 0.015
-    tongue_accel: float = 80.0
-    retarget_ratio: float = 0.7
-    track_gate: float = 0.04
-    track_accel_noise: float = 0.5
-    max_misses: int = 5
+    """The hunter's gains. Their values live in one place, `configs/servo.yaml` (docs/servo.md explains
+    each): `from_yaml` reads it, and the agent does so when given no gains."""
+
+    ibvs_gain: float
+    max_body_speed: float
+    body_velocity_gain: float
+    heave_kp: float
+    heave_kd: float
+    joint_kp: float
+    joint_kd: float
+    depth_margin: float
+    strike_tolerance: float
+    strike_overshoot: float
+    tongue_accel: float
+    retarget_ratio: float
+    track_gate: float
+    track_accel_noise: float
+    max_misses: int
 
     @classmethod
     def from_yaml(cls, path: str | Path = CONFIG) -> ServoGains:
         data = yaml.safe_load(Path(path).read_text()) or {}
         known = {f.name for f in fields(cls)}
-        unknown = set(data) - known
+        unknown, missing = set(data) - known, known - set(data)
         if unknown:
             raise ValueError(f"unknown servo gain(s) {sorted(unknown)} in {path}")
+        if missing:
+            raise ValueError(f"servo gain(s) {sorted(missing)} missing from {path}")
         return cls(**data)
 
 

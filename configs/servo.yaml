@@ -1,4 +1,5 @@
-# Gains of the classical visual-servo hunter (agents/servo.py); docs/servo.md explains each.
+# Gains of the classical visual-servo hunter (agents/servo.py), their one source: ServoGains has no defaults and
+# VisualServoAgent reads this file when given no gains. docs/servo.md explains each.
 ibvs_gain: 8.0            # lambda (1/s): image error -> body velocity, v = lambda Z e
 max_body_speed: 0.65      # m/s, cap on the commanded body velocity
 body_velocity_gain: 25.0  # 1/s, the body's velocity loop (qdd = K_v (qd* - qd))

@@ -5,7 +5,6 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
-import yaml
 from gymnasium.utils.env_checker import check_env
 from oracle import oracle_action
 
@@ -250,17 +249,6 @@ def test_kwargs_override_scenario_parameters():
     env.reset(seed=0)
     assert env.config.world.n_insects == (5, 5) and env.state["spawned"] == 5
     assert env.observation_space.shape == (9 * 5 + 16,)
-
-
-def test_configs_mirror_the_scenarios():
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1] / "configs" / "scenarios"
-    for tier, spec in SCENARIOS.items():
-        data = yaml.safe_load((root / f"{tier}.yaml").read_text())
-        assert data["id"] == spec["id"] and data["max_episode_steps"] == spec["max_episode_steps"]
-        norm = {k: (list(v) if isinstance(v, tuple) else v) for k, v in spec["params"].items()}
-        assert data["params"] == norm
 
 
 def test_rgb_array_frames_and_a_recorded_video(tmp_path):

@@ -126,3 +126,20 @@ def test_from_env_single_wrapped_and_vector_and_bad_input():
         VisualServoAgent.from_env(HuntingEnv("easy", action_mode="velocity"))
     with pytest.raises(ValueError, match="obs must have 88 features"):
         agent.predict(np.zeros(10))
+
+
+def test_gains_come_from_the_one_yaml_and_a_partial_or_unknown_file_is_refused(tmp_path):
+    import yaml
+
+    from agents.servo import CONFIG
+
+    data = yaml.safe_load(CONFIG.read_text())
+    assert dataclasses.asdict(ServoGains.from_yaml()) == data
+    partial = tmp_path / "partial.yaml"
+    partial.write_text(yaml.safe_dump({k: v for k, v in data.items() if k != "ibvs_gain"}))
+    with pytest.raises(ValueError, match="ibvs_gain.*missing"):
+        ServoGains.from_yaml(partial)
+    extra = tmp_path / "extra.yaml"
+    extra.write_text(yaml.safe_dump({**data, "ibvs_gian": 1.0}))
+    with pytest.raises(ValueError, match="unknown servo gain"):
+        ServoGains.from_yaml(extra)

@@ -1,4 +1,4 @@
-"""The three scenario tiers. `configs/scenarios/<tier>.yaml` mirror these (a test keeps them equal).
+"""The three scenario tiers: their one definition (`envs/__init__.py` registers an id for each).
 
 * easy: one static insect near the start, no pixel noise (refraction is physics: always on).
 * standard: 1-3 slowly moving insects, 0.5 px noise and quantization.
