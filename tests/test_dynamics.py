@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 from conftest import random_states
+from reference_dynamics import ReferenceDynamics
 from test_kinematics import params_dict
 
 from envs.creature import CREATURE_DH, Q_REST, CreatureModel
-from envs.creature.reference import ReferenceDynamics
 
 
 @pytest.fixture(scope="module")

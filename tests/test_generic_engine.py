@@ -2,10 +2,10 @@
 
 import numpy as np
 import sympy as sp
+from reference_dynamics import ReferenceDynamics
 
 from envs.creature.dh import DHJoint, DHTable, MassPoint
 from envs.creature.mjcf import dh_to_mjcf
-from envs.creature.reference import ReferenceDynamics
 from envs.creature.symbolic import derive
 
 ARM = DHTable(

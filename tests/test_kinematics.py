@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 from conftest import random_states
+from reference_dynamics import ReferenceDynamics
 
 from envs.creature import CREATURE_DH, Q_AIM_LEFT, Q_REST, Q_STRIKE
-from envs.creature.reference import ReferenceDynamics
 
 
 def closed_form_tip(q: np.ndarray, a4: float) -> np.ndarray:

@@ -9,7 +9,6 @@ the DH product exactly. Only rigid-body terms are modelled (no water, no joint l
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 
 from .dh import DHTable, frame_transforms
@@ -22,6 +21,8 @@ def _fmt(values: np.ndarray) -> str:
 
 
 def _quat(R: np.ndarray) -> np.ndarray:
+    import mujoco  # only the MJCF export needs it: `import envs` stays free of mujoco
+
     quat = np.zeros(4)
     mujoco.mju_mat2Quat(quat, np.ascontiguousarray(R, dtype=float).reshape(9))
     return quat

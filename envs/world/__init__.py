@@ -3,7 +3,7 @@
 Pure, batched functions over a leading env axis; every random draw takes an explicit numpy Generator.
 """
 
-from .insects import InsectState, capture, closest_approach, move, spawn
+from .insects import InsectState, capture, move, spawn
 from .measure import StereoMeasurement, measure, optical_flow
 from .optics import (
     eye_positions,
@@ -19,7 +19,7 @@ from .render import background, render_eyes
 
 __all__ = [
     "N_WATER", "EyeParams", "InsectState", "StereoMeasurement", "WorldParams", "background", "capture",
-    "closest_approach", "creature_params_for", "eye_positions", "head_position", "measure", "move",
+    "creature_params_for", "eye_positions", "head_position", "measure", "move",
     "optical_flow", "project", "reach_pose", "render_eyes", "snell_window_half_angle", "spawn",
     "stereo_depth_sigma", "trace_refraction", "triangulate",
 ]

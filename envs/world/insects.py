@@ -155,15 +155,6 @@ def move(state: InsectState, dt: float, world: WorldParams) -> tuple[InsectState
     return new, lost
 
 
-def closest_approach(state: InsectState, tip_from: np.ndarray, tip_to: np.ndarray, dt: float) -> np.ndarray:
-    """Smallest tip-insect distance (B, K) during a step in which both move in straight lines.
-
-    The tip goes from ``tip_from`` to ``tip_to`` (B, 3) while each insect flies at its velocity; checking
-    the whole segment means a fast strike cannot pass through an insect between two samples.
-    """
-    return _capture_checked(state, tip_from, tip_to, dt, -1.0)[2]
-
-
 def _capture_checked(state, tip_from, tip_to, dt, radius):
     tip_from, tip_to = np.asarray(tip_from, float), np.asarray(tip_to, float)
     B = state.pos.shape[0]

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dh import DHTable, link_transforms
+from envs.creature.dh import DHTable, link_transforms
 
 Q_REV = np.array([[0.0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]])
 Q_PRIS = np.array([[0.0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 1], [0, 0, 0, 0]])
