@@ -36,7 +36,7 @@ def _fail(message: str) -> int:
 
 
 # single-run flags and their defaults; None in the parser, so --sweep can tell which were given
-RUN_DEFAULTS = {"algo": "ppo", "env": "AmphibianHunt-v1", "seed": 0, "eval_episodes": 32}
+RUN_DEFAULTS = {"algo": "ppo", "env": "AmphibianHunt-v1", "seed": 0}
 RUN_ONLY = ("algo", "env", "config", "timesteps", "seed", "n_envs", "resume", "force", "checkpoint_every",
             "eval_every", "eval_episodes", "env_kwargs", "threads")
 
@@ -56,14 +56,15 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--checkpoint-every", type=int, default=None,
                     help="env steps between checkpoints (default 50000, or timesteps / 4 for a shorter run)")
     ap.add_argument("--eval-every", type=int, default=None,
-                    help="env steps between evaluations (default 50000, or timesteps / 4 for a shorter run)")
+                    help="env steps between evaluations (default 50000, or timesteps / 2 for a shorter run)")
     ap.add_argument("--env-kwargs", nargs="+", default=None, metavar="NAME=VALUE",
                     help="env settings, e.g. obs_mode=pixels action_mode=velocity (saved in config.yaml; "
                          "evaluate.py uses them for this model)")
     ap.add_argument("--threads", type=int, default=None,
                     help="torch intra-op threads (default 1: the learner's small networks gain nothing from more "
                          "on a few cores, and more starve the env's numba threads); recorded in config.yaml")
-    ap.add_argument("--eval-episodes", type=int, default=None, help="default 32")
+    ap.add_argument("--eval-episodes", type=int, default=None,
+                    help="default 32 (timesteps / 2000, at least 4, for a run under 64k steps)")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     ap.add_argument("--sweep", default=None, metavar="SWEEP_YAML",
                     help="run a sweep file's grid on Ray Tune (configs/sweeps/NAME.yaml); --run-dir is the sweep dir")
@@ -119,6 +120,9 @@ def set_threads(threads: int | None) -> None:
     n = str(threads or 1)
     os.environ["OMP_NUM_THREADS"] = n
     os.environ["MKL_NUM_THREADS"] = n
+    # numba's parallel env and torch both run on GNU OpenMP, whose idle threads spin before they sleep: on a
+    # busy machine the spinning threads of one pool take the cores the other needs (docs/performance.md)
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
 def thread_settings(torch_threads: int | None) -> dict[str, int]:

@@ -98,6 +98,8 @@ def check_hyperparams(algo: str, hyper: dict[str, Any]) -> None:
         raise ConfigError(f"unknown hyperparameter {unknown[0]!r} for {algo}; {ALGOS[algo].__name__} takes "
                           f"{', '.join(sorted(accepted))}")
     check_values(hyper)
+    if "normalize" in hyper:
+        normalize_kwargs(hyper["normalize"])
     sb3_kwargs(hyper)  # activation names
 
 
@@ -169,13 +171,27 @@ def sb3_kwargs(hyper: dict[str, Any]) -> dict[str, Any]:
     return kwargs
 
 
+def normalize_kwargs(normalize: bool | dict[str, Any]) -> dict[str, bool]:
+    """The ``normalize`` hyperparameter as VecNormalize keywords: ``true`` (observations only, as every
+    committed run) or the RL Zoo's mapping ``{norm_obs: true, norm_reward: false}``."""
+    if isinstance(normalize, bool):
+        return {"norm_obs": normalize, "norm_reward": False}
+    if not isinstance(normalize, dict) or set(normalize) - {"norm_obs", "norm_reward"} or not all(
+            isinstance(v, bool) for v in normalize.values()):
+        raise ConfigError(f"normalize must be true/false or {{norm_obs: bool, norm_reward: bool}}, got {normalize!r}")
+    return {"norm_obs": normalize.get("norm_obs", True), "norm_reward": normalize.get("norm_reward", False)}
+
+
 def make_vec_env(env_id: str, n_envs: int, seed: int, normalize: bool, stats: str | Path | None = None,
                  training: bool = True, **env_kwargs: Any):
-    """VecNormalize(VecMonitor(HuntSB3VecEnv)) for ``env_id``; ``stats`` loads saved normalization."""
+    """VecNormalize(VecMonitor(EnvTimer(HuntSB3VecEnv))) for ``env_id``; ``stats`` loads saved normalization
+    (EnvTimer counts the seconds spent stepping the env, for the training profile)."""
     if env_id not in TIER_OF:
         raise ConfigError(f"unknown env id {env_id!r}; choose one of {sorted(TIER_OF)}")
     tier = TIER_OF[env_id]
-    venv = VecMonitor(HuntSB3VecEnv(n_envs, scenario=tier, seed=seed, **env_kwargs),
+    from .train_callbacks import EnvTimer
+
+    venv = VecMonitor(EnvTimer(HuntSB3VecEnv(n_envs, scenario=tier, seed=seed, **env_kwargs)),
                       info_keywords=("captures", "insects_spawned", "energy", "first_capture_step"))
     if stats is not None and Path(stats).is_file():
         try:
@@ -186,7 +202,7 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, normalize: bool, stats: st
         if not training:
             venv.norm_reward = False
     elif normalize:
-        venv = VecNormalize(venv, norm_obs=True, norm_reward=False, training=training)
+        venv = VecNormalize(venv, **normalize_kwargs(normalize), training=training)
     return venv
 
 

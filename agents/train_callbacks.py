@@ -8,11 +8,13 @@ and ``charts/energy_j`` (actuator work per episode), averaged over the episodes 
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 
 import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+from stable_baselines3.common.vec_env import VecEnvWrapper
 
 CONTROL_DT = 0.02
 
@@ -100,3 +102,99 @@ class CheckpointEvery(BaseCallback):
             self.last = self.num_timesteps
             save_checkpoint(self.model, self.folder)
         return True
+
+
+class EnvTimer(VecEnvWrapper):
+    """Counts the wall-clock seconds spent inside the wrapped vector env's steps (for `TimeProfile`)."""
+
+    def __init__(self, venv) -> None:
+        super().__init__(venv)
+        self.seconds = 0.0
+
+    def reset(self):
+        return self.venv.reset()
+
+    def step_wait(self):
+        t = time.perf_counter()
+        out = self.venv.step_wait()
+        self.seconds += time.perf_counter() - t
+        return out
+
+
+def env_timer(venv) -> EnvTimer:
+    """The EnvTimer inside a wrapped training env (make_vec_env puts it under VecMonitor)."""
+    while not isinstance(venv, EnvTimer):
+        venv = venv.venv
+    return venv
+
+
+class TimedEval(EvalCallback):
+    """SB3's EvalCallback, counting the seconds its evaluations take."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.seconds = 0.0
+
+    def _on_step(self) -> bool:
+        t = time.perf_counter()
+        out = super()._on_step()
+        self.seconds += time.perf_counter() - t
+        return out
+
+
+class TimeProfile(BaseCallback):
+    """Where training time goes: wall-clock in env stepping, in the rest of the rollout (policy inference,
+    buffers, VecNormalize), in evaluation and in the learner's update; env steps/s and gradient steps/s.
+
+    Logged under ``time/`` at every rollout end and written to ``profile.json`` when training ends.
+    """
+
+    def __init__(self, env_timer: EnvTimer, evaluation: TimedEval, out: Path | None = None) -> None:
+        super().__init__()
+        self.env_timer, self.evaluation, self.out = env_timer, evaluation, out
+        self.rollout_s, self._t0, self._tr, self._steps0 = 0.0, 0.0, 0.0, 0
+        self._env0 = self._eval0 = 0.0
+        self._updates0 = 0
+
+    def _on_training_start(self) -> None:
+        self._t0 = time.perf_counter()
+        self._steps0 = self.num_timesteps
+        self._updates0 = self._gradient_steps()
+        self._env0, self._eval0 = self.env_timer.seconds, self.evaluation.seconds
+
+    def _on_rollout_start(self) -> None:
+        self._tr = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self.rollout_s += time.perf_counter() - self._tr
+        for key, value in self.summary().items():
+            self.logger.record(f"time/{key}", value)
+
+    def _gradient_steps(self) -> int:
+        n = int(getattr(self.model, "_n_updates", 0))
+        if hasattr(self.model, "n_epochs"):  # PPO counts epochs: each is one pass of minibatches
+            per_epoch = -(-self.model.n_steps * self.model.n_envs // self.model.batch_size)
+            return n // self.model.n_epochs * self.model.n_epochs * per_epoch
+        return n
+
+    def summary(self) -> dict[str, float]:
+        wall = max(time.perf_counter() - self._t0, 1e-9)
+        env = self.env_timer.seconds - self._env0
+        evaluation = self.evaluation.seconds - self._eval0
+        steps = self.num_timesteps - self._steps0
+        return {"wall_s": round(wall, 2), "env_steps_per_s": round(steps / wall, 1),
+                "grad_steps_per_s": round((self._gradient_steps() - self._updates0) / wall, 1),
+                "env_share": round(env / wall, 4),
+                "rollout_rest_share": round(max(self.rollout_s - env - evaluation, 0.0) / wall, 4),
+                "eval_share": round(evaluation / wall, 4),
+                "update_share": round(max(wall - self.rollout_s, 0.0) / wall, 4),
+                "env_only_steps_per_s": round(steps / max(env, 1e-9), 1)}
+
+    def _on_training_end(self) -> None:
+        if self.out is not None:
+            import json
+
+            self.out.write_text(json.dumps(self.summary(), indent=2))

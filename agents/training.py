@@ -105,18 +105,20 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
     return cfg, run_dir
 
 
-EVERY = 50_000  # default env steps between checkpoints and between evaluations (a quarter of a shorter run)
+EVERY = 50_000  # default env steps between checkpoints and between evaluations (a quarter / half of a shorter run)
+EVAL_EPISODES = 32
 
 
 def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, config: str | Path | None = None,
                params: list[str] | None = None, n_envs: int | None = None, checkpoint_every: int | None = None,
-               eval_every: int | None = None, eval_episodes: int = 32,
+               eval_every: int | None = None, eval_episodes: int | None = None,
                env_kwargs: list[str] | dict[str, Any] | None = None) -> dict[str, Any]:
     """A new run's resolved configuration (what ``config.yaml`` holds); ConfigError names what is wrong.
 
-    ``checkpoint_every`` and ``eval_every`` default to 50,000 env steps, or a quarter of a shorter run (so a
-    20k-step run still leaves checkpoints, evaluations and a curve); ``env_kwargs`` ("name=value" strings or a
-    mapping) set the env's modes and are saved with the run."""
+    ``checkpoint_every`` and ``eval_every`` default to 50,000 env steps, or a quarter (checkpoints) and half
+    (evaluations) of a shorter run, and ``eval_episodes`` to 32, or timesteps / 2000 (at least 4) for a short
+    run: a 20k-step run still leaves checkpoints, two evaluations and a curve, and is not mostly evaluation.
+    ``env_kwargs`` ("name=value" strings or a mapping) set the env's modes and are saved with the run."""
     from agents.rl import (
         ALGOS,
         TIER_OF,
@@ -151,9 +153,10 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
     timesteps = timesteps if timesteps is not None else hyper["n_timesteps"]
     if timesteps < 1:
         raise ConfigError(f"--timesteps must be >= 1, got {timesteps}")
-    short = max(timesteps // 4, 1)
-    checkpoint_every = min(EVERY, short) if checkpoint_every is None else checkpoint_every
-    eval_every = min(EVERY, short) if eval_every is None else eval_every
+    checkpoint_every = min(EVERY, max(timesteps // 4, 1)) if checkpoint_every is None else checkpoint_every
+    eval_every = min(EVERY, max(timesteps // 2, 1)) if eval_every is None else eval_every
+    if eval_episodes is None:  # one evaluation of 32 full episodes is 16k env steps: a short run's is smaller
+        eval_episodes = min(EVAL_EPISODES, max(4, timesteps // 2000))
     for name, value in (("checkpoint_every", checkpoint_every), ("eval_every", eval_every),
                         ("eval_episodes", eval_episodes)):
         if not isinstance(value, int) or value < 1:
@@ -209,10 +212,18 @@ def train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progres
 def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progress: bool,
            extra_callbacks: list | None) -> tuple[int, int]:
     import yaml
-    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
+    from stable_baselines3.common.callbacks import CallbackList
 
     from agents.rl import ALGOS, ConfigError, make_vec_env, sb3_kwargs
-    from agents.train_callbacks import CheckpointEvery, HuntMetricsCallback, checkpoint_paths, save_checkpoint
+    from agents.train_callbacks import (
+        CheckpointEvery,
+        HuntMetricsCallback,
+        TimedEval,
+        TimeProfile,
+        checkpoint_paths,
+        env_timer,
+        save_checkpoint,
+    )
 
     algo_cls = ALGOS[cfg["algo"]]
     hyper = cfg["hyperparams"]
@@ -240,12 +251,13 @@ def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progre
         except (TypeError, ValueError, AssertionError, RuntimeError) as exc:  # what SB3 checks itself
             raise ConfigError(f"bad hyperparameter for {cfg['algo']}: {exc}") from exc
     per_env = lambda steps: max(steps // n_envs, 1)  # noqa: E731  (SB3 counts callback calls per env)
+    evaluation = TimedEval(eval_env, n_eval_episodes=cfg["eval_episodes"], eval_freq=per_env(cfg["eval_every"]),
+                           best_model_save_path=str(run_dir / "best"), log_path=str(run_dir / "eval"),
+                           deterministic=True, verbose=0)
     callbacks = CallbackList([
         HuntMetricsCallback(), *(extra_callbacks or []),
-        CheckpointEvery(cfg["checkpoint_every"], run_dir / "checkpoints"),
-        EvalCallback(eval_env, n_eval_episodes=cfg["eval_episodes"], eval_freq=per_env(cfg["eval_every"]),
-                     best_model_save_path=str(run_dir / "best"), log_path=str(run_dir / "eval"),
-                     deterministic=True, verbose=0),
+        CheckpointEvery(cfg["checkpoint_every"], run_dir / "checkpoints"), evaluation,
+        TimeProfile(env_timer(venv), evaluation, run_dir / "profile.json"),
     ])
     remaining = cfg["timesteps"] - model.num_timesteps
     status = 0

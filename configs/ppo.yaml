@@ -6,12 +6,15 @@
 # `normalize: true` would). The activation is SB3's MlpPolicy default for PPO, nn.Tanh (policy_kwargs holds no
 # activation_fn: a name like `tanh` is not callable in the Zoo).
 AmphibianHuntEasy-v1: &ppo
-  n_envs: 32
-  n_timesteps: 3000000
+  # 64 envs x 64 steps: the same 4096-step rollout as 32 x 128, but the native vector env steps 64 envs in
+  # two parallel chunks (>= 64 envs), so PPO reaches the servo's standard rate in under 3 minutes
+  # (docs/performance.md, "Where training time goes")
+  n_envs: 64
+  n_timesteps: 600000
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: false}
   learning_rate: 0.0003
-  n_steps: 128
+  n_steps: 64
   batch_size: 1024
   n_epochs: 5
   gamma: 0.99
@@ -22,4 +25,9 @@ AmphibianHuntEasy-v1: &ppo
     net_arch: {pi: [256, 256], vf: [256, 256]}
     log_std_init: -0.5
 AmphibianHunt-v1: *ppo
-AmphibianHuntHard-v1: *ppo
+AmphibianHuntHard-v1:
+  # hard keeps the setting its committed model was trained with (32 x 128, 3M steps; not yet rerun at 64 x 64)
+  <<: *ppo
+  n_envs: 32
+  n_steps: 128
+  n_timesteps: 3000000

@@ -135,9 +135,9 @@ def test_a_short_run_still_checkpoints_and_evaluates():
     from agents.training import run_config
 
     short = run_config("ppo", "AmphibianHunt-v1", 0, timesteps=20_000)
-    assert short["checkpoint_every"] == short["eval_every"] == 5_000
+    assert (short["checkpoint_every"], short["eval_every"], short["eval_episodes"]) == (5_000, 10_000, 10)
     long = run_config("ppo", "AmphibianHunt-v1", 0, timesteps=3_000_000)
-    assert long["checkpoint_every"] == long["eval_every"] == 50_000
+    assert (long["checkpoint_every"], long["eval_every"], long["eval_episodes"]) == (50_000, 50_000, 32)
     assert run_config("ppo", "AmphibianHunt-v1", 0, timesteps=20_000, checkpoint_every=7)["checkpoint_every"] == 7
 
 

@@ -54,6 +54,13 @@ def test_tiny_training_writes_model_logs_checkpoints_and_config(algo, tmp_path, 
 
     cfg = yaml.safe_load((run / "config.yaml").read_text())
     assert cfg["algo"] == algo and cfg["env"] == "AmphibianHuntEasy-v1" and cfg["hyperparams"]["n_envs"] == 4
+    assert cfg["threads"]["torch"] == 1 and cfg["threads"]["numba"] >= 1  # the thread settings are recorded
+    # where the time went: env stepping, the rest of the rollout, evaluation and the update add up to the wall
+    prof = json.loads((run / "profile.json").read_text())
+    shares = [prof[k] for k in ("env_share", "rollout_rest_share", "eval_share", "update_share")]
+    assert all(0 <= x <= 1 for x in shares) and abs(sum(shares) - 1) < 0.02, prof
+    assert prof["env_share"] > 0 and prof["update_share"] > 0 and prof["grad_steps_per_s"] > 0
+    assert prof["env_only_steps_per_s"] > prof["env_steps_per_s"] > 0
 
 
 def test_resume_continues_the_step_counter_and_the_logs(ppo_run, tmp_path):
