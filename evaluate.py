@@ -29,8 +29,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _env_ids(text: str | None) -> list[str] | None:
-    from agents.evaluation import ENV_IDS
-    from agents.rl import ConfigError
+    from agents.errors import ConfigError
+    from pipeline.evaluation import ENV_IDS
 
     if text is None:
         return None
@@ -42,8 +42,8 @@ def _env_ids(text: str | None) -> list[str] | None:
 
 
 def evaluate_sweep_cli(args: argparse.Namespace) -> int:
-    from agents.evaluation import parse_agents
-    from agents.sweep_report import evaluate_sweep, write_sweep_report
+    from pipeline.evaluation import parse_agents
+    from pipeline.sweep_report import evaluate_sweep, write_sweep_report
 
     sweep_dir = Path(args.sweep)
     refs = parse_agents(args.agents) if args.agents is not None else parse_agents("servo")
@@ -77,8 +77,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-progress", action="store_true", help="no progress bar (episodes done per agent)")
     ap.add_argument("--sweep", default=None, metavar="SWEEP_DIR", help="report across a sweep's seeds")
     args = ap.parse_args(argv)
-    from agents.evaluation import evaluate_agent, headline_table, parse_agents, write_report, write_video
-    from agents.rl import ConfigError, parse_env_kwargs
+    from agents.errors import ConfigError
+    from pipeline.evaluation import evaluate_agent, headline_table, parse_agents, write_report, write_video
+    from pipeline.hyperparams import parse_env_kwargs
 
     try:
         if args.episodes is not None and args.episodes < 1:

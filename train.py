@@ -11,7 +11,7 @@ TensorBoard: SB3's scalars plus ``charts/capture_rate``, ``charts/time_to_captur
 ``charts/energy_j`` per episode). Ctrl-C or SIGTERM saves a checkpoint first; ``--resume`` continues the
 same run, step counter and TensorBoard curves included. Bad input: one line on stderr, exit code 2.
 
-``--sweep`` runs a grid of configurations x env ids x seeds on Ray Tune (agents/sweep.py): every trial is
+``--sweep`` runs a grid of configurations x env ids x seeds on Ray Tune (pipeline/sweep.py): every trial is
 such a run dir under ``<sweep dir>/trials/``; failed trials are retried from their last checkpoint and
 reported in ``sweep_results.json``. Exit code 1 when a trial still failed after its retries, 130 after Ctrl-C
 (the same command resumes the unfinished trials).
@@ -80,9 +80,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 def run_sweep_cli(args: argparse.Namespace) -> int:
     """``--sweep``: 0 when every trial finished, 1 when some failed after their retries (listed on stderr),
     130 when interrupted (Ctrl-C: running it again resumes the unfinished trials)."""
-    from agents.rl import ConfigError
-    from agents.sweep import RESULTS, run_sweep, trial_error
-    from agents.sweep_spec import load_sweep
+    from agents.errors import ConfigError
+    from pipeline.sweep import RESULTS, run_sweep, trial_error
+    from pipeline.sweep_spec import load_sweep
 
     given = [f"--{k.replace('_', '-')}" for k in RUN_ONLY if getattr(args, k) is not None]
     given += ["-p"] if args.param else []
@@ -143,8 +143,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     if args.sweep is None:
         set_threads(args.threads)
-    from agents.rl import ConfigError
-    from agents.training import resolve, train
+    from agents.errors import ConfigError
+    from pipeline.training import resolve, train
 
     try:
         if args.sweep is not None:

@@ -1,5 +1,20 @@
-"""Agents: the classical visual-servo hunter (and, with issue 6, wrappers around SB3's PPO and SAC)."""
+"""The hunters: the classical visual servo (stereo tracking, interception, computed torque), the random floor,
+and a trained SB3 model as an agent (`PolicyAgent`, which alone imports torch, so it loads on first use).
 
+All share SB3's ``predict(obs, state, episode_start, deterministic)``. Training, evaluation, statistics,
+sweeps and reports, the pipeline around them, live in `pipeline/`.
+"""
+
+from .errors import ConfigError
+from .random_agent import RandomAgent
 from .servo import ServoGains, VisualServoAgent
 
-__all__ = ["ServoGains", "VisualServoAgent"]
+__all__ = ["ConfigError", "PolicyAgent", "RandomAgent", "ServoGains", "VisualServoAgent"]
+
+
+def __getattr__(name: str):
+    if name == "PolicyAgent":
+        from .policy import PolicyAgent
+
+        return PolicyAgent
+    raise AttributeError(f"module 'agents' has no attribute {name!r}")

@@ -16,7 +16,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from agents.training import read_events  # noqa: E402
+from pipeline.training import read_events  # noqa: E402
 
 
 def span(run_dir: Path) -> tuple[float, float, float, int]:

@@ -22,9 +22,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from agents.evaluation import AgentSpec, evaluate_agent  # noqa: E402
-from agents.train_callbacks import checkpoint_paths  # noqa: E402
-from agents.training import read_events  # noqa: E402
+from pipeline.evaluation import AgentSpec, evaluate_agent  # noqa: E402
+from pipeline.train_callbacks import checkpoint_paths  # noqa: E402
+from pipeline.training import read_events  # noqa: E402
 
 
 def checkpoints(run: Path) -> list[tuple[int, Path]]:

@@ -132,7 +132,7 @@ def test_rows_name_each_model_by_its_algorithm_and_a_unique_name(tmp_path, capsy
 
 
 def test_a_short_run_still_checkpoints_and_evaluates():
-    from agents.training import run_config
+    from pipeline.training import run_config
 
     short = run_config("ppo", "AmphibianHunt-v1", 0, timesteps=20_000)
     assert (short["checkpoint_every"], short["eval_every"], short["eval_episodes"]) == (5_000, 10_000, 10)
@@ -142,19 +142,19 @@ def test_a_short_run_still_checkpoints_and_evaluates():
 
 
 def test_a_config_without_n_timesteps_runs_with_timesteps(tmp_path):
-    from agents.training import run_config
+    from pipeline.training import run_config
 
     cfg_file = tmp_path / "c.yaml"
     cfg_file.write_text(yaml.safe_dump({"AmphibianHunt-v1": {"n_envs": 2, "policy": "MlpPolicy"}}))
     assert run_config("ppo", "AmphibianHunt-v1", 0, timesteps=1000, config=cfg_file)["timesteps"] == 1000
-    from agents.rl import ConfigError
+    from agents.errors import ConfigError
 
     with pytest.raises(ConfigError, match="n_timesteps"):
         run_config("ppo", "AmphibianHunt-v1", 0, config=cfg_file)
 
 
 def test_env_kwargs_are_saved_and_checked():
-    from agents.training import run_config
+    from pipeline.training import run_config
 
     cfg = run_config("ppo", "AmphibianHunt-v1", 0, timesteps=64, env_kwargs=["obs_mode=state",
                                                                              "action_mode=velocity"])

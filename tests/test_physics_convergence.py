@@ -14,7 +14,7 @@ import pytest
 
 import envs  # noqa: F401
 from agents import VisualServoAgent
-from agents.rl import PolicyAgent
+from agents.policy import PolicyAgent
 from envs.creature import CreatureModel
 from envs.hunt import HuntingEnv
 

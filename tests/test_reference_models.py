@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import yaml
 
-from agents.evaluation import AgentSpec, evaluate_agent
-from agents.rl import PolicyAgent
+from agents.policy import PolicyAgent
+from pipeline.evaluation import AgentSpec, evaluate_agent
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 NAMES = [f"ppo-{t}" for t in ("easy", "standard", "hard")]  # trained on v1 (SAC: none yet on v1)

@@ -1,10 +1,10 @@
-"""rliable-style aggregate metrics and stratified bootstrap intervals (agents/stats.py)."""
+"""rliable-style aggregate metrics and stratified bootstrap intervals (pipeline/stats.py)."""
 
 import numpy as np
 import pytest
 from scipy import stats as sps
 
-from agents.stats import aggregate, iqm, mean, median, optimality_gap, stratified_bootstrap_ci
+from pipeline.stats import aggregate, iqm, mean, median, optimality_gap, stratified_bootstrap_ci
 
 
 @pytest.mark.parametrize("n", [1, 3, 4, 5, 8, 13, 40])

@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from agents.rl import ConfigError
-from agents.sweep_spec import load_sweep
+from agents.errors import ConfigError
+from pipeline.sweep_spec import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.xdist_group("sweep")  # one worker builds the module's sweep once
@@ -96,7 +96,7 @@ def test_sweep_results_reach_the_report_across_seeds(killed_sweep, tmp_path):
     assert sorted(runs) == [0, 1] and sorted(group["scores"]) == sorted(round(r["capture_rate"], 4)
                                                                          for r in runs.values())
     # a run's score is the same evaluation evaluate.py gives its model alone
-    from agents.evaluation import AgentSpec, evaluate_agent
+    from pipeline.evaluation import AgentSpec, evaluate_agent
 
     model = killed_sweep["out"] / "trials" / KILLED / "model.zip"
     alone = evaluate_agent(AgentSpec("ppo", "ppo", model), "AmphibianHuntEasy-v1", 3, 10000)
@@ -143,7 +143,7 @@ def test_a_trial_that_keeps_failing_is_retried_and_reported(tmp_path):
 
 
 def test_the_headline_sweep_covers_ppo_and_sac_on_every_tier_with_five_seeds():
-    from agents.rl import TIER_OF
+    from pipeline.hyperparams import TIER_OF
 
     sweep = load_sweep(ROOT / "configs" / "sweeps" / "headline.yaml")
     cells = {(t.algo, t.env) for t in sweep.trials}
@@ -188,7 +188,7 @@ def test_sweep_cli_errors_are_one_line_exit_2(tmp_path):
 
 
 def test_a_sweep_dir_refuses_another_sweep_and_trials_whose_settings_changed(tmp_path):
-    from agents.sweep import _check_sweep_dir
+    from pipeline.sweep import _check_sweep_dir
 
     first = load_sweep(write(tmp_path / "a.yaml", TINY))
     _check_sweep_dir(first, tmp_path / "o")
@@ -235,7 +235,7 @@ def test_trial_names_and_configs_follow_the_grid(tmp_path):
 def test_latest_checkpoint_skips_incomplete_sets(tmp_path):
     import zipfile
 
-    from agents.training import latest_checkpoint
+    from pipeline.training import latest_checkpoint
 
     ck = tmp_path / "checkpoints"
     ck.mkdir()
@@ -255,8 +255,8 @@ def test_a_save_killed_midway_leaves_no_checkpoint_zip(tmp_path, monkeypatch):
 
     tmp_path = tmp_path / "checkpoints"  # latest_checkpoint looks in <run dir>/checkpoints
 
-    from agents.rl import make_vec_env
-    from agents.train_callbacks import save_checkpoint
+    from pipeline.train_callbacks import save_checkpoint
+    from pipeline.vec_env import make_vec_env
 
     venv = make_vec_env("AmphibianHuntEasy-v1", 2, 0, normalize=True)
     model = PPO("MlpPolicy", venv, n_steps=16, batch_size=32, device="cpu")
@@ -272,7 +272,7 @@ def test_a_save_killed_midway_leaves_no_checkpoint_zip(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         save_checkpoint(model, tmp_path)
     assert not (tmp_path / "rl_model_64_steps.zip").exists()  # the statistics were written, the zip never
-    from agents.training import latest_checkpoint
+    from pipeline.training import latest_checkpoint
 
     assert latest_checkpoint(tmp_path.parent).name == "rl_model_0_steps.zip"
     venv.close()
@@ -320,8 +320,8 @@ def test_a_trial_bigger_than_the_local_ray_is_refused_up_front(tmp_path):
 
 
 def test_trial_status_reads_each_attempts_outcome_from_the_log(tmp_path):
-    from agents.sweep import LOST, trial_status
-    from agents.training import log_event
+    from pipeline.sweep import LOST, trial_status
+    from pipeline.training import log_event
 
     assert trial_status(tmp_path) == {"status": "pending", "attempts": [], "retries": 0}
     log_event(tmp_path, "start", pid=1, host="h", resumed_from=None)
@@ -369,7 +369,7 @@ def test_ctrl_c_stops_the_sweep_and_the_same_command_resumes_it(tmp_path):
     assert results["trials"][0]["attempts"][0]["outcome"] == "interrupted"
     again = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr[-2000:]
-    from agents.sweep import trial_status
+    from pipeline.sweep import trial_status
 
     st = trial_status(trial)
     assert st["status"] == "done" and st["attempts"][1]["resumed_from"] is not None  # continued, not restarted
@@ -385,7 +385,7 @@ def test_the_report_counts_a_trial_finished_after_the_sweep_recorded_it(killed_s
     row.update(status="failed", final_error="RayTaskError: gone", retries=5)  # as a failed sweep left it
     results["failed"] = [row["trial"]]
     (sweep / "sweep_results.json").write_text(json.dumps(results))
-    from agents.sweep_report import evaluate_sweep
+    from pipeline.sweep_report import evaluate_sweep
 
     report = evaluate_sweep(sweep, episodes=1, references=[])
     assert report["failed"] == [] and report["per_env"][0]["n_runs"] == 2  # its run dir says it finished

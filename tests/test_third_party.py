@@ -61,11 +61,13 @@ def test_committed_configs_mean_the_same_in_train_py_as_in_the_zoo(algo):
     """The keys the two loaders read differently stay in step: VecNormalize's keywords and the activation."""
     from torch import nn
 
-    from agents.rl import ALGOS, make_vec_env, sb3_kwargs
+    from agents.policy import algo_class
+    from pipeline.hyperparams import sb3_kwargs
+    from pipeline.vec_env import make_vec_env
 
     data = yaml.safe_load((ROOT / "configs" / f"{algo}.yaml").read_text())
     zoo_keys = {"n_envs", "n_timesteps", "policy", "normalize"}  # the Zoo's own keys; the rest go to SB3 as-is
-    sb3_args = set(inspect.signature(ALGOS[algo]).parameters)
+    sb3_args = set(inspect.signature(algo_class(algo)).parameters)
     for env_id, hyper in data.items():
         assert not set(hyper) - zoo_keys - sb3_args, env_id
         # nothing the Zoo would pass on uncalled (a name like `tanh`) or eval (a Python string)
@@ -77,7 +79,7 @@ def test_committed_configs_mean_the_same_in_train_py_as_in_the_zoo(algo):
     venv = make_vec_env("AmphibianHuntEasy-v1", 8, 0, hyper["normalize"])  # 8 x 128 = PPO's batch
     try:
         assert (venv.norm_obs, venv.norm_reward) == (True, False)
-        model = ALGOS[algo](hyper["policy"], venv, device="cpu", **sb3_kwargs({**hyper, **SMALL_BUFFER[algo]}))
+        model = algo_class(algo)(hyper["policy"], venv, device="cpu", **sb3_kwargs({**hyper, **SMALL_BUFFER[algo]}))
     finally:
         venv.close()
     acts = {type(m) for m in model.policy.modules() if isinstance(m, (nn.Tanh, nn.ReLU, nn.ELU))}

@@ -110,7 +110,7 @@ def test_an_interrupted_run_saves_a_checkpoint_and_resumes(tmp_path):
 
     assert PPO.load(run / "model.zip").num_timesteps == steps + 256
     # the run's attempt log holds both attempts: the interrupted one and the resume that finished it
-    from agents.sweep import trial_status
+    from pipeline.sweep import trial_status
 
     st = trial_status(run)
     assert st["status"] == "done" and [a["outcome"] for a in st["attempts"]] == ["interrupted", "done"]

@@ -75,3 +75,10 @@ def stratified_bootstrap_ci(scores_by_task: Sequence[np.ndarray], statistic: Sta
 def aggregate(scores_by_task: Sequence[np.ndarray], reps: int = 5000, seed: int = 0) -> dict[str, list[float]]:
     """Every metric of METRICS as [estimate, low, high]."""
     return {name: list(stratified_bootstrap_ci(scores_by_task, f, reps, seed)) for name, f in METRICS.items()}
+
+
+def capture_rate(captures, spawned):
+    """Caught / spawned insects of finished episodes (scalars or arrays): the one definition every table,
+    curve and sweep uses (an episode that spawned none counts as 0, never a division by zero)."""
+    rate = np.asarray(captures, dtype=float) / np.maximum(np.asarray(spawned, dtype=float), 1.0)
+    return float(rate) if rate.ndim == 0 else rate

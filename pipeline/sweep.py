@@ -18,7 +18,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .rl import ConfigError
+from agents.errors import ConfigError
+
 from .sweep_spec import Sweep
 from .training import latest_checkpoint, log_event, read_events
 

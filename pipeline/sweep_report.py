@@ -1,5 +1,5 @@
 """Evaluate a finished sweep across its seeds: per-run capture rates, IQM / mean / median / optimality gap
-with stratified bootstrap intervals (agents/stats.py), reference agents on the same episodes, and the
+with stratified bootstrap intervals (pipeline/stats.py), reference agents on the same episodes, and the
 trials that failed or were retried. Writes ``sweep_report.json``, ``sweep_report.md`` and ``sweep_iqm.png``.
 
 Each finished trial's final ``model.zip`` plays the same held-out episodes (seeds ``seed``, ``seed + 1``, ...)
@@ -15,8 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from agents.errors import ConfigError
+
 from .evaluation import AgentSpec, evaluate_agent
-from .rl import ConfigError
 from .stats import aggregate
 from .sweep import FAILED_OUTCOMES, RESULTS, trial_error, trial_status
 

@@ -47,7 +47,7 @@ def latest_checkpoint(run_dir: Path, cfg: dict[str, Any] | None = None) -> Path 
 def missing_state(ckpt: Path, cfg: dict[str, Any]) -> list[str]:
     """What a checkpoint of the run ``cfg`` lacks beside it: its VecNormalize statistics (a normalized run)
     and its replay buffer (SAC)."""
-    from agents.train_callbacks import checkpoint_paths
+    from pipeline.train_callbacks import checkpoint_paths
 
     stats, buffer = checkpoint_paths(ckpt)
     missing = []
@@ -62,10 +62,10 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
     """The resolved run configuration and run directory (from the checkpoint's run when resuming)."""
     import yaml
 
-    from agents.rl import ConfigError
+    from agents.errors import ConfigError
 
     if args.resume is not None:
-        from agents.rl import model_algo
+        from agents.policy import model_algo
 
         ckpt = Path(args.resume)
         if not ckpt.is_file():
@@ -87,7 +87,7 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
                               "would start fresh statistics under a trained policy")
         given_kwargs = getattr(args, "env_kwargs", None)
         if given_kwargs is not None:
-            from agents.rl import parse_env_kwargs
+            from pipeline.hyperparams import parse_env_kwargs
 
             if parse_env_kwargs(given_kwargs, cfg["env"]) != (cfg.get("env_kwargs") or {}):
                 raise ConfigError(f"--env-kwargs differ from the resumed run's {cfg.get('env_kwargs') or {}}")
@@ -119,8 +119,8 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
     (evaluations) of a shorter run, and ``eval_episodes`` to 32, or timesteps / 2000 (at least 4) for a short
     run: a 20k-step run still leaves checkpoints, two evaluations and a curve, and is not mostly evaluation.
     ``env_kwargs`` ("name=value" strings or a mapping) set the env's modes and are saved with the run."""
-    from agents.rl import (
-        ALGOS,
+    from pipeline.hyperparams import (
+        ALGO_NAMES,
         TIER_OF,
         ConfigError,
         apply_overrides,
@@ -130,8 +130,8 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
         parse_env_kwargs,
     )
 
-    if algo not in ALGOS:
-        raise ConfigError(f"unknown algorithm {algo!r}; choose one of {sorted(ALGOS)}")
+    if algo not in ALGO_NAMES:
+        raise ConfigError(f"unknown algorithm {algo!r}; choose one of {sorted(ALGO_NAMES)}")
     if env not in TIER_OF:
         raise ConfigError(f"unknown env id {env!r}; choose one of {sorted(TIER_OF)}")
     if not (isinstance(seed, int) and 0 <= seed <= 2**32 - 1 - 10_000_000):  # the eval envs use seed + 1e7
@@ -214,8 +214,10 @@ def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progre
     import yaml
     from stable_baselines3.common.callbacks import CallbackList
 
-    from agents.rl import ALGOS, ConfigError, make_vec_env, sb3_kwargs
-    from agents.train_callbacks import (
+    from agents.errors import ConfigError
+    from agents.policy import algo_class
+    from pipeline.hyperparams import sb3_kwargs
+    from pipeline.train_callbacks import (
         CheckpointEvery,
         HuntMetricsCallback,
         TimedEval,
@@ -224,8 +226,9 @@ def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progre
         env_timer,
         save_checkpoint,
     )
+    from pipeline.vec_env import make_vec_env
 
-    algo_cls = ALGOS[cfg["algo"]]
+    algo_cls = algo_class(cfg["algo"])
     hyper = cfg["hyperparams"]
     n_envs = hyper["n_envs"]
     run_dir.mkdir(parents=True, exist_ok=True)

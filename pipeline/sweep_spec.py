@@ -24,7 +24,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .rl import ALGOS, TIER_OF, ConfigError, read_yaml
+from agents.errors import ConfigError
+from agents.policy import ALGO_NAMES
+
+from .hyperparams import TIER_OF, read_yaml
 from .training import DEFAULT_CONFIG, run_config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -136,8 +139,8 @@ def load_sweep(path: str | Path) -> Sweep:
         cname = _check_name(cname, "configuration names")
         settings = _mapping(settings, where, CONFIG_KEYS)
         algo = settings.get("algo")
-        if algo not in ALGOS:
-            raise ConfigError(f"{where}.algo must be one of {sorted(ALGOS)}, got {algo!r}")
+        if algo not in ALGO_NAMES:
+            raise ConfigError(f"{where}.algo must be one of {sorted(ALGO_NAMES)}, got {algo!r}")
         params = settings.get("params") or {}
         if not isinstance(params, dict):
             raise ConfigError(f"{where}.params must be a mapping of hyperparameter -> value, got {params!r}")

@@ -1,6 +1,6 @@
 """Evaluate the visual-servo hunter per tier: capture rate (95% bootstrap CI), success, time to first capture.
 
-`python -m agents.evaluate_servo --episodes 200 --seed 20000 [--tier easy,standard,hard]`: the first
+`python -m pipeline.evaluate_servo --episodes 200 --seed 20000 [--tier easy,standard,hard]`: the first
 episode of each of N envs seeded seed, seed+1, ... (seeds no test or tuning uses). A shortcut for
 `evaluate.py --agents servo` that prints one line per tier.
 """

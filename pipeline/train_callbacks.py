@@ -16,12 +16,12 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
-CONTROL_DT = 0.02
+from .stats import capture_rate
 
 
 def episode_capture_rate(ep: dict) -> float:
-    """Caught / spawned insects of one finished episode's VecMonitor info."""
-    return float(ep.get("captures", 0)) / max(float(ep.get("insects_spawned", 0)), 1.0)
+    """Caught / spawned insects of one finished episode's VecMonitor info (`stats.capture_rate`)."""
+    return capture_rate(ep.get("captures", 0), ep.get("insects_spawned", 0))
 
 
 class HuntMetricsCallback(BaseCallback):
@@ -30,6 +30,10 @@ class HuntMetricsCallback(BaseCallback):
         self._rates: list[float] = []
         self._ttc: list[float] = []
         self._energy: list[float] = []
+        self.control_dt = 0.0
+
+    def _init_callback(self) -> None:  # the env's own control period, not a copy of its default
+        self.control_dt = float(self.training_env.get_attr("config", [0])[0].control_dt)
 
     def _on_step(self) -> bool:
         for info in self.locals.get("infos", []):
@@ -39,7 +43,7 @@ class HuntMetricsCallback(BaseCallback):
             self._rates.append(episode_capture_rate(ep))
             first = float(ep.get("first_capture_step", -1))
             if first >= 0:
-                self._ttc.append(first * CONTROL_DT)
+                self._ttc.append(first * self.control_dt)
             self._energy.append(float(ep.get("energy", 0.0)))
         if self._rates:
             self.logger.record("charts/capture_rate", float(np.mean(self._rates)))

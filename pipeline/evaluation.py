@@ -16,26 +16,15 @@ import gymnasium as gym
 import numpy as np
 
 import envs  # noqa: F401
+from agents import RandomAgent, VisualServoAgent
+from agents.errors import ConfigError
+from agents.policy import ALGO_NAMES, model_algo, model_config
 from envs.creature.params import N_DOF
-from envs.hunt import SCENARIOS
 
-from .rl import ALGOS, TIER_OF, ConfigError, PolicyAgent, model_algo, model_config
-from .servo import VisualServoAgent
-from .stats import mean, stratified_bootstrap_ci
+from .hyperparams import TIER_OF
+from .stats import capture_rate, mean, stratified_bootstrap_ci
 
 ENV_IDS = set(TIER_OF)
-
-
-class RandomAgent:
-    """Uniform random actions from a seeded Generator."""
-
-    def __init__(self, seed: int) -> None:
-        self.rng = np.random.default_rng(seed)
-
-    def predict(self, obs, state=None, episode_start=None, deterministic=True):
-        n = obs.shape[0] if obs.ndim > 1 else 1
-        a = self.rng.uniform(-1, 1, (n, N_DOF)).astype(np.float32)
-        return (a if obs.ndim > 1 else a[0]), state
 
 
 @dataclass
@@ -56,9 +45,9 @@ def parse_agents(text: str) -> list[AgentSpec]:
             specs.append(AgentSpec(item, item))
             continue
         kind, sep, path = item.partition("=")
-        if not sep or kind not in ALGOS:
+        if not sep or kind not in ALGO_NAMES:
             raise ConfigError(f"unknown agent {item!r}; use servo, random or ALGO=PATH with ALGO one of "
-                              f"{sorted(ALGOS)}")
+                              f"{sorted(ALGO_NAMES)}")
         p = Path(path)
         cfg = model_config(p)
         algo = model_algo(p, cfg)
@@ -84,6 +73,8 @@ def make_agent(spec: AgentSpec, env: Any, seed: int, env_id: str = ""):
         return VisualServoAgent.from_env(env)
     if spec.kind == "random":
         return RandomAgent(seed)
+    from agents.policy import PolicyAgent  # torch only for a learned hunter
+
     agent = PolicyAgent.load(spec.path)
     if hasattr(env, "single_observation_space"):
         agent.check_spaces(env, f"{spec.name} ({spec.path})", env_id)
@@ -91,7 +82,7 @@ def make_agent(spec: AgentSpec, env: Any, seed: int, env_id: str = ""):
 
 
 def bootstrap_ci(x: np.ndarray, seed: int, n: int = 10_000) -> list[float]:
-    """95% percentile bootstrap interval of the mean over episodes (agents.stats, one task)."""
+    """95% percentile bootstrap interval of the mean over episodes (pipeline.stats, one task)."""
     return list(stratified_bootstrap_ci([x], mean, reps=n, seed=seed)[1:])
 
 
@@ -100,7 +91,7 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
     """One agent's row on ``episodes`` envs seeded seed, seed+1, ...; ``env_kwargs`` (evaluate.py --env-kwargs)
     override the model's own (its run config's obs_mode, action_mode); ``progress`` shows a bar of finished
     episodes on stderr."""
-    max_steps = SCENARIOS[TIER_OF[env_id]]["max_episode_steps"]
+    max_steps = gym.spec(env_id).max_episode_steps  # the registered time limit
     kwargs = {**spec.env_kwargs, **(env_kwargs or {})}
     try:
         env = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point", **kwargs)
@@ -124,7 +115,7 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
         start = term | trunc
         ended = start & ~done
         if ended.any():
-            rate[ended] = info["captures"][ended] / info["insects_spawned"][ended]
+            rate[ended] = capture_rate(info["captures"][ended], info["insects_spawned"][ended])
             success[ended] = info["is_success"][ended]
             energy[ended] = info["energy"][ended]
             fc = info["first_capture_step"][ended]
@@ -264,7 +255,7 @@ def write_video(spec: AgentSpec, env_id: str, seed: int, out: Path, env_kwargs: 
     agent = make_agent(spec, env, seed)
     obs, _ = env.reset(seed=seed)
     frames, start = [Image.fromarray(env.render())], True
-    for t in range(SCENARIOS[TIER_OF[env_id]]["max_episode_steps"]):
+    for t in range(gym.spec(env_id).max_episode_steps):
         batched = {k: v[None] for k, v in obs.items()} if isinstance(obs, dict) else obs[None]
         action, _ = agent.predict(batched, episode_start=np.array([start]))
         obs, _, term, trunc, _ = env.step(np.asarray(action).reshape(-1)[:N_DOF])

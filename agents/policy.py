@@ -1,0 +1,134 @@
+"""Learned hunters: a trained Stable-Baselines3 model (with its VecNormalize statistics) as an agent.
+
+SB3 is wrapped, not subclassed: `ALGO_NAMES` are the algorithms a model may come from and `algo_class` gives
+SB3's class. Only loading a model imports torch, so the servo and random hunters never do.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .errors import ConfigError
+
+ALGO_NAMES = ("ppo", "sac")
+
+
+def algo_class(name: str):
+    """SB3's class for an algorithm name (imports torch)."""
+    from stable_baselines3 import PPO, SAC
+
+    if name not in ALGO_NAMES:
+        raise ConfigError(f"unknown algorithm {name!r}; choose one of {sorted(ALGO_NAMES)}")
+    return {"ppo": PPO, "sac": SAC}[name]
+
+
+def read_yaml(path: str | Path, what: str = "config file") -> Any:
+    """A YAML file's content; ConfigError (naming ``what`` and the path) when missing or malformed."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{what} not found: {path}")
+    try:
+        return yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"malformed {what} {path}: {str(exc).splitlines()[0]}") from exc
+
+
+
+def model_config(path: Path) -> dict[str, Any]:
+    """A model's run config (config.yaml beside it, or <stem>.config.yaml); {} when there is none."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"model not found: {path}")
+    cfg_path = PolicyAgent.beside(path, "config.yaml")
+    if not cfg_path.is_file():
+        return {}
+    cfg = read_yaml(cfg_path, "model config")
+    if not isinstance(cfg, dict):
+        raise ConfigError(f"malformed model config {cfg_path}: not a mapping")
+    return cfg
+
+
+def model_algo(path: Path, cfg: dict[str, Any] | None = None) -> str:
+    """The algorithm that wrote a model zip: its run config's, else the zip's own record (SB3's ``data``)."""
+    import json
+    import zipfile
+
+    path = Path(path)
+    if not zipfile.is_zipfile(path):
+        raise ConfigError(f"{path} is not a model zip (truncated, empty or another kind of file)")
+    try:
+        with zipfile.ZipFile(path) as z:
+            data = json.loads(z.read("data"))
+    except (KeyError, ValueError, zipfile.BadZipFile, OSError) as exc:
+        raise ConfigError(f"{path} is not a Stable-Baselines3 model zip (no readable 'data' record)") from exc
+    algo = (cfg or {}).get("algo")
+    if algo is None:
+        module = str((data.get("policy_class") or {}).get("__module__", ""))
+        found = [name for name in ALGO_NAMES if f".{name}." in module]
+        algo = found[0] if found else "ppo" if "clip_range" in data else None
+    if algo not in ALGO_NAMES:
+        raise ConfigError(f"cannot tell the algorithm of {path}; known: {sorted(ALGO_NAMES)}")
+    return algo
+
+
+class PolicyAgent:
+    """A trained SB3 model (with its VecNormalize statistics) as an agent with `predict`."""
+
+    def __init__(self, model: Any, obs_rms: Any | None, clip_obs: float = 10.0,
+                 epsilon: float = 1e-8) -> None:
+        self.model, self.obs_rms, self.clip_obs, self.epsilon = model, obs_rms, clip_obs, epsilon
+
+    @staticmethod
+    def beside(path: Path, name: str) -> Path:
+        """``<stem>.<name>`` (models/ppo-standard.config.yaml) if present, else ``<name>`` (a run dir's)."""
+        own = path.with_name(f"{path.stem}.{name}")
+        return own if own.is_file() else path.with_name(name)
+
+    @classmethod
+    def load(cls, path: str | Path) -> PolicyAgent:
+        """From a model zip; its config and VecNormalize statistics beside it are found from the path."""
+        path = Path(path)
+        cfg = model_config(path)
+        algo = model_algo(path, cfg)
+        try:
+            model = algo_class(algo).load(str(path), device="cpu")
+        except Exception as exc:  # a zip SB3 cannot read: say which file, not where deep inside it failed
+            raise ConfigError(f"cannot load {path} as a {algo} model: {type(exc).__name__}: {exc}") from exc
+        obs_rms = None
+        stats = cls.beside(path, "vecnormalize.pkl")
+        if not stats.is_file() and (cfg.get("hyperparams") or {}).get("normalize", False):
+            raise ConfigError(f"{path} was trained on normalized observations ({cls.beside(path, 'config.yaml')}) "
+                              f"but its VecNormalize statistics are missing: put {stats.name} beside it")
+        if stats.is_file():
+            import pickle
+
+            try:
+                with stats.open("rb") as fh:
+                    obs_rms = pickle.load(fh).obs_rms
+            except Exception as exc:
+                raise ConfigError(f"cannot read the VecNormalize statistics {stats}: {type(exc).__name__}") from exc
+            shape = getattr(model.observation_space, "shape", None)
+            if getattr(obs_rms, "mean", None) is None or np.shape(obs_rms.mean) != shape:
+                raise ConfigError(f"the VecNormalize statistics {stats} do not fit {path} (observation shape "
+                                  f"{np.shape(getattr(obs_rms, 'mean', None))} vs {shape})")
+        return cls(model, obs_rms)
+
+    def check_spaces(self, env: Any, label: str, env_id: str) -> None:
+        """ConfigError unless the model's observation and action spaces are the env's (one env's spaces)."""
+        for what, mine, theirs in (("observation", self.model.observation_space, env.single_observation_space),
+                                   ("action", self.model.action_space, env.single_action_space)):
+            if mine != theirs:
+                raise ConfigError(f"{label} was trained on {what}s {mine}, but {env_id} gives {theirs} (a different "
+                                  "obs_mode or action_mode? evaluate.py --env-kwargs sets them)")
+
+    def predict(self, obs: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        if self.obs_rms is not None:
+            obs = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon),
+                          -self.clip_obs, self.clip_obs)
+        action, state = self.model.predict(obs.astype(np.float32), state, episode_start, deterministic)
+        return action, state
