@@ -4,9 +4,10 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-# `make run`: PPO on the standard tier (TIMESTEPS env steps, about 15 minutes on 2 cores at the default),
-# then its evaluation against the servo, random and the committed reference models.
-TIMESTEPS ?= 3000000
+# `make run`: PPO on the standard tier (TIMESTEPS env steps: at the default, about 3 minutes of training on
+# 2 cores, enough to come within 0.02 of the servo), then its evaluation against the servo, random and the
+# committed reference models on 200 held-out episodes.
+TIMESTEPS ?= 600000
 EPISODES ?= 200
 RUN_DIR ?= runs/make-run
 REFS := $(wildcard models/ppo-standard.zip models/sac-standard.zip)

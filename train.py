@@ -112,7 +112,8 @@ def run_sweep_cli(args: argparse.Namespace) -> int:
 
 def set_threads(threads: int | None) -> None:
     """torch's thread pools from --threads (default 1), set before torch is imported (OMP reads its variable
-    once); numba keeps one thread per core (the native vector env's chunks of >= 64 envs use them)."""
+    once); numba keeps one thread per core (the native vector env's chunks of >= 64 envs use them), on the
+    threading layer that suits the machine's load."""
     import os
 
     if threads is not None and threads < 1:
@@ -120,18 +121,25 @@ def set_threads(threads: int | None) -> None:
     n = str(threads or 1)
     os.environ["OMP_NUM_THREADS"] = n
     os.environ["MKL_NUM_THREADS"] = n
-    # numba's parallel env and torch both run on GNU OpenMP, whose idle threads spin before they sleep: on a
-    # busy machine the spinning threads of one pool take the cores the other needs (docs/performance.md)
-    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    # numba's threading layer for the parallel env, chosen by the machine's load at start (docs/performance.md):
+    # GNU OpenMP steps the env fastest on an idle machine, but its idle threads spin before they sleep, and on a
+    # busy one they take the cores the learner needs; the workqueue layer does not spin. A layer set in the
+    # environment wins.
+    if "NUMBA_THREADING_LAYER" not in os.environ:
+        busy = os.getloadavg()[0] > 0.5 * (os.cpu_count() or 1)
+        os.environ["NUMBA_THREADING_LAYER"] = "workqueue" if busy else "omp"
 
 
 def thread_settings(torch_threads: int | None) -> dict[str, int]:
-    """Apply and return the run's threads: torch intra-op (default 1) and numba's (one per core)."""
+    """Apply and return the run's threads: torch intra-op (default 1), numba's (one per core) and its layer."""
+    import os
+
     import numba
     import torch
 
     torch.set_num_threads(int(torch_threads or 1))
-    return {"torch": torch.get_num_threads(), "numba": numba.get_num_threads()}
+    return {"torch": torch.get_num_threads(), "numba": numba.get_num_threads(),
+            "numba_layer": os.environ.get("NUMBA_THREADING_LAYER", "default")}
 
 
 def _terminated(*_: object) -> None:

@@ -201,11 +201,7 @@ def write_plots(rows: list[dict[str, Any]], specs: list[AgentSpec], out: Path) -
     ax.set_xticks([j + 0.4 - width / 2 for j in range(len(env_ids))], env_ids)
     ax.set_ylabel("capture rate (95% CI)")
     ax.set_ylim(0, 1.12)
-    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    fig.tight_layout()
-    fig.savefig(out / "capture_rate.png", dpi=100)
-    plt.close(fig)
-    names.append("capture_rate.png")
+    names.append(_save(fig, ax, out / "capture_rate.png"))
     fig, ax = plt.subplots(figsize=(8, 4))
     for r in rows:
         if r["times_to_first_capture_s"]:
@@ -217,12 +213,7 @@ def write_plots(rows: list[dict[str, Any]], specs: list[AgentSpec], out: Path) -
     ax.set_xlabel("time to first capture (s)")
     ax.set_ylabel("episodes")
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    fig.tight_layout()
-    fig.savefig(out / "time_to_capture.png", dpi=100)
-    plt.close(fig)
-    names.append("time_to_capture.png")
+    names.append(_save(fig, ax, out / "time_to_capture.png", legend_size=7))
     models = [s for s in specs if s.path is not None]
     if models:
         curves = [(s.name, learning_curve(s.path)) for s in models]
@@ -236,13 +227,20 @@ def write_plots(rows: list[dict[str, Any]], specs: list[AgentSpec], out: Path) -
                     va="top", fontsize=7)
         ax.set_xlabel("env steps")
         ax.set_ylabel("training capture rate")
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-        fig.tight_layout()
-        fig.savefig(out / "learning_curves.png", dpi=100)
-        plt.close(fig)
-        names.append("learning_curves.png")
+        names.append(_save(fig, ax, out / "learning_curves.png"))
     return names
+
+
+def _save(fig, ax, path: Path, legend_size: int = 8) -> str:
+    """The legend outside the axes (never over the data), then the PNG; returns its file name."""
+    import matplotlib.pyplot as plt
+
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=legend_size, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path.name
 
 
 def write_video(spec: AgentSpec, env_id: str, seed: int, out: Path, env_kwargs: dict[str, Any] | None = None,

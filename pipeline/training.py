@@ -257,10 +257,11 @@ def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progre
     evaluation = TimedEval(eval_env, n_eval_episodes=cfg["eval_episodes"], eval_freq=per_env(cfg["eval_every"]),
                            best_model_save_path=str(run_dir / "best"), log_path=str(run_dir / "eval"),
                            deterministic=True, verbose=0)
+    profile = TimeProfile(env_timer(venv), evaluation, run_dir / "profile.json")
     callbacks = CallbackList([
         HuntMetricsCallback(), *(extra_callbacks or []),
         CheckpointEvery(cfg["checkpoint_every"], run_dir / "checkpoints"), evaluation,
-        TimeProfile(env_timer(venv), evaluation, run_dir / "profile.json"),
+        profile,
     ])
     remaining = cfg["timesteps"] - model.num_timesteps
     status = 0
@@ -281,6 +282,7 @@ def _train(cfg: dict[str, Any], run_dir: Path, resume: str | Path | None, progre
             model.learn(remaining, callback=callbacks, reset_num_timesteps=resume is None,
                         tb_log_name=cfg["algo"].upper(), progress_bar=progress)
     except KeyboardInterrupt:
+        profile.on_training_end()  # the profile of the interrupted attempt, too
         path = save_checkpoint(model, run_dir / "checkpoints")
         how = "terminated (SIGTERM)" if terminated else "interrupted"
         print(f"train.py: {how} at {model.num_timesteps} steps; resume with --resume {path}", file=sys.stderr)

@@ -160,3 +160,26 @@ def test_env_kwargs_are_saved_and_checked():
                                                                              "action_mode=velocity"])
     assert cfg["env_kwargs"] == {"obs_mode": "state", "action_mode": "velocity"}
     assert "env_kwargs" not in run_config("ppo", "AmphibianHunt-v1", 0, timesteps=64)
+
+
+def test_evaluation_shows_progress_and_a_gif_covers_the_whole_episode(tmp_path, capsys):
+    import gymnasium as gym
+    import numpy as np
+    from PIL import Image
+
+    from agents import VisualServoAgent
+    from pipeline.evaluation import AgentSpec, evaluate_agent, write_video
+
+    evaluate_agent(AgentSpec("servo", "servo"), "AmphibianHuntEasy-v1", 3, 0, progress=True)
+    assert "servo on AmphibianHuntEasy-v1" in capsys.readouterr().err  # the bar names the agent and env
+    env = gym.make("AmphibianHuntEasy-v1")  # the episode the GIF shows, stepped here without rendering
+    agent = VisualServoAgent.from_env(env)
+    obs, _ = env.reset(seed=0)
+    steps, start, done = 0, True, False
+    while not done:
+        action, _ = agent.predict(obs[None], episode_start=np.array([start]))
+        obs, _, term, trunc, _ = env.step(action[0])
+        steps, start, done = steps + 1, False, term or trunc
+    gif = write_video(AgentSpec("servo", "servo"), "AmphibianHuntEasy-v1", 0, tmp_path)
+    frames = Image.open(gif).n_frames
+    assert frames == 1 + (steps + 1) // 2, (frames, steps)  # the start, every second step, and the last

@@ -118,40 +118,40 @@ def test_an_interrupted_run_saves_a_checkpoint_and_resumes(tmp_path):
     assert st["attempts"][0]["timesteps"] == steps and st["attempts"][1]["timesteps"] == steps + 256
 
 
-def test_sigterm_saves_a_checkpoint_and_exits_143(tmp_path):
-    run = tmp_path / "terminated"
-    proc = subprocess.Popen([sys.executable, "train.py", "--algo", "ppo", "--timesteps", "10000000", "--run-dir",
-                             str(run), *TINY, *ALGO_ARGS["ppo"]], cwd=ROOT, stdout=subprocess.PIPE,
+def _signalled(args: list[str], sig: int, after) -> tuple[int, str]:
+    """Start train.py, wait until ``after()`` holds (or 300 s), send ``sig``; (exit code, stderr). The child is
+    killed on every exit path."""
+    proc = subprocess.Popen([sys.executable, "train.py", *args], cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.time() + 300
-        while time.time() < deadline and not list((run / "checkpoints").glob("rl_model_*_steps.zip")):
+        while time.time() < deadline and not after():
             time.sleep(0.5)
-        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(sig)
         _, err = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode == 143, err
+    return proc.returncode, err
+
+
+def test_sigterm_saves_a_checkpoint_and_exits_143(tmp_path):
+    run = tmp_path / "terminated"
+    rc, err = _signalled(["--algo", "ppo", "--timesteps", "10000000", "--run-dir", str(run), *TINY,
+                          *ALGO_ARGS["ppo"]], signal.SIGTERM,
+                         lambda: list((run / "checkpoints").glob("rl_model_*_steps.zip")))
+    assert rc == 143, err
     assert "terminated (SIGTERM)" in err and "resume with --resume" in err
     assert Path(err.strip().split("--resume ")[-1]).is_file()
 
 
 def test_ctrl_c_during_startup_is_one_line(tmp_path):
     """SIGINT while train.py still imports torch and SB3: exit 130 and one line, not a traceback."""
-    proc = subprocess.Popen([sys.executable, "train.py", "--algo", "ppo", "--timesteps", "64", "--run-dir",
-                             str(tmp_path / "r"), *TINY], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
-    try:
-        time.sleep(1.0)  # past the interpreter's start, inside the imports
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    assert proc.returncode == 130, err
+    start = time.time()
+    rc, err = _signalled(["--algo", "ppo", "--timesteps", "64", "--run-dir", str(tmp_path / "r"), *TINY],
+                         signal.SIGINT, lambda: time.time() - start > 1.0)  # past the interpreter's start
+    assert rc == 130, err
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
 
 
