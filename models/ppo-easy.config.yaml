@@ -4,12 +4,14 @@ seed: 0
 timesteps: 1500000
 config_file: configs/ppo.yaml
 hyperparams:
-  n_envs: 32
-  n_timesteps: 3000000
+  n_envs: 64
+  n_timesteps: 600000
   policy: MlpPolicy
-  normalize: true
+  normalize:
+    norm_obs: true
+    norm_reward: false
   learning_rate: 0.0003
-  n_steps: 128
+  n_steps: 64
   batch_size: 1024
   n_epochs: 5
   gamma: 0.99
@@ -24,8 +26,11 @@ hyperparams:
       vf:
       - 256
       - 256
-    activation_fn: tanh
     log_std_init: -0.5
 checkpoint_every: 50000
 eval_every: 50000
 eval_episodes: 32
+threads:
+  torch: 1
+  numba: 2
+  numba_layer: workqueue

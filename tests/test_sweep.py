@@ -121,15 +121,15 @@ def test_running_a_finished_sweep_again_starts_nothing(killed_sweep):
 
 
 def test_a_trial_that_keeps_failing_is_retried_and_reported(tmp_path):
-    # a failure no check can see before training: torch refuses a layer of -5 units when the policy is built
+    # a failure no check can see before training: torch refuses a log-std of "big" when the policy is built
     bad = {**TINY, "name": "bad", "seeds": [0], "max_failures": 1,
            "configurations": {"broken": {"algo": "ppo", "timesteps": 256, "n_envs": 2,
-                                         "params": {"policy_kwargs": {"net_arch": [-5]}}}}}
+                                         "params": {"policy_kwargs": {"net_arch": [8], "log_std_init": "big"}}}}}
     out = cli("train.py", "--sweep", str(write(tmp_path / "bad.yaml", bad)), "--run-dir", str(tmp_path / "o"),
               "--no-progress")
     assert out.returncode == 1, out.stdout[-2000:]
     assert "trial broken-AmphibianHuntEasy-v1-s0 failed after 2 attempts" in out.stderr
-    assert "negative dimension -5" in out.stderr
+    assert "bad hyperparameter for ppo" in out.stderr
     results = json.loads((tmp_path / "o" / "sweep_results.json").read_text())
     (row,) = results["trials"]
     assert row["status"] == "failed" and [a["outcome"] for a in row["attempts"]] == ["error", "error"]
@@ -227,7 +227,8 @@ def test_trial_names_and_configs_follow_the_grid(tmp_path):
     names = [t.name for t in sweep.trials]
     assert names[0] == "a-AmphibianHuntEasy-v1-s0" and names[-1] == "b-AmphibianHuntHard-v1-s2"
     a = next(t for t in sweep.trials if t.configuration == "a")
-    assert a.cfg["hyperparams"]["learning_rate"] == 0.001 and a.cfg["timesteps"] == 3_000_000  # from ppo.yaml
+    ppo = yaml.safe_load((ROOT / "configs" / "ppo.yaml").read_text())["AmphibianHuntEasy-v1"]
+    assert a.cfg["hyperparams"]["learning_rate"] == 0.001 and a.cfg["timesteps"] == ppo["n_timesteps"]
     assert Path(a.cfg["config_file"]).is_absolute()  # workers may run from another directory
     assert all(t.cfg["timesteps"] == 777 and t.algo == "sac" for t in sweep.trials if t.configuration == "b")
 
