@@ -99,6 +99,8 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
     if held and not getattr(args, "force", False):
         raise ConfigError(f"{run_dir} already holds a run ({held[0]}): --resume CHECKPOINT continues it, "
                           "--force starts afresh over it")
+    if getattr(args, "force", False):
+        clear_run(run_dir)
     cfg = run_config(args.algo, args.env, args.seed, args.timesteps, args.config, args.param, args.n_envs,
                      args.checkpoint_every, args.eval_every, args.eval_episodes,
                      env_kwargs=getattr(args, "env_kwargs", None))
@@ -107,6 +109,21 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
 
 EVERY = 50_000  # default env steps between checkpoints and between evaluations (a quarter / half of a shorter run)
 EVAL_EPISODES = 32
+
+
+RUN_FILES = ("model.zip", "vecnormalize.pkl", "config.yaml", "profile.json", ATTEMPTS)
+RUN_FOLDERS = ("checkpoints", "tb", "best", "eval")
+
+
+def clear_run(run_dir: Path) -> None:
+    """--force: remove what an earlier run wrote there (its files and folders by name, nothing else), so no
+    stale checkpoint, curve or attempt is mistaken for the new run's."""
+    import shutil
+
+    for name in RUN_FILES:
+        (Path(run_dir) / name).unlink(missing_ok=True)
+    for name in RUN_FOLDERS:
+        shutil.rmtree(Path(run_dir) / name, ignore_errors=True)
 
 
 def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, config: str | Path | None = None,

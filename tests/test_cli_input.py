@@ -183,3 +183,22 @@ def test_evaluation_shows_progress_and_a_gif_covers_the_whole_episode(tmp_path, 
     gif = write_video(AgentSpec("servo", "servo"), "AmphibianHuntEasy-v1", 0, tmp_path)
     frames = Image.open(gif).n_frames
     assert frames == 1 + (steps + 1) // 2, (frames, steps)  # the start, every second step, and the last
+
+
+def test_force_clears_the_earlier_run(tmp_path):
+    """--force starts afresh: no checkpoint, curve or attempt of the earlier run is left to be mistaken for the
+    new run's; files the run did not write stay."""
+    from argparse import Namespace
+
+    from pipeline.training import ATTEMPTS, resolve
+
+    run = tmp_path / "run"
+    for f in ("model.zip", "config.yaml", "checkpoints/rl_model_50_steps.zip", "tb/PPO_1/events.out.x", ATTEMPTS,
+              "notes.txt"):
+        (run / f).parent.mkdir(parents=True, exist_ok=True)
+        (run / f).write_text("old")
+    args = Namespace(resume=None, run_dir=str(run), force=True, algo="ppo", env="AmphibianHunt-v1", seed=0,
+                     timesteps=64, config=None, param=[], n_envs=None, checkpoint_every=None, eval_every=None,
+                     eval_episodes=None, env_kwargs=None)
+    resolve(args)
+    assert sorted(p.name for p in run.iterdir()) == ["notes.txt"]
