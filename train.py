@@ -52,7 +52,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--run-dir", default=None, help="default: runs/<algo>-<env>-<seed>")
     ap.add_argument("--resume", default=None, help="a checkpoint zip of an interrupted run")
     ap.add_argument("--force", action="store_const", const=True, default=None,
-                    help="start afresh in a --run-dir that already holds a run")
+                    help="start afresh in a --run-dir that already holds a run (removes that run's model, stats, "
+                         "config, profile, attempt log, checkpoints/, tb/, best/ and eval/; nothing else)")
     ap.add_argument("--checkpoint-every", type=int, default=None,
                     help="env steps between checkpoints (default 50000, or timesteps / 4 for a shorter run)")
     ap.add_argument("--eval-every", type=int, default=None,
