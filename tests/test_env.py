@@ -10,6 +10,7 @@ from oracle import oracle_action
 
 import envs  # noqa: F401
 from envs.hunt import SCENARIOS, HuntingEnv, HuntingVectorEnv
+from envs.hunt.layout import obs_size
 
 TIERS = ["easy", "standard", "hard"]
 IDS = {t: SCENARIOS[t]["id"] for t in TIERS}
@@ -248,7 +249,7 @@ def test_kwargs_override_scenario_parameters():
     env = HuntingEnv("standard", n_insects=(5, 5), max_insects=5, pixel_noise=0.0, w_energy=0.0)
     env.reset(seed=0)
     assert env.config.world.n_insects == (5, 5) and env.state["spawned"] == 5
-    assert env.observation_space.shape == (9 * 5 + 16,)
+    assert env.observation_space.shape == (obs_size("features", 5),)
 
 
 def test_rgb_array_frames_and_a_recorded_video(tmp_path):
@@ -281,8 +282,9 @@ def test_sb3_trains_on_the_native_vector_env():
     for _ in range(25):  # the 20-step time limit ends every episode once
         obs, rew, dones, infos = venv.step(model.predict(obs)[0])
         finished += [i for i, d in zip(infos, dones, strict=True) if d]
-    assert obs.shape == (4, 9 * 8 + 16) and rew.dtype == np.float32
+    row = obs_size("features", venv.venv.config.world.max_insects)  # the default K, 8
+    assert obs.shape == (4, row) and rew.dtype == np.float32
     assert len(finished) >= 4
     for info in finished:
-        assert info["terminal_observation"].shape == (9 * 8 + 16,)
+        assert info["terminal_observation"].shape == (row,)
         assert info["TimeLimit.truncated"] or info["insects_left"] == 0

@@ -5,6 +5,9 @@ import pytest
 import torchrl
 
 import envs  # noqa: F401
+from envs.hunt.layout import N_DOF, obs_size
+
+ROW = obs_size("features", 8)  # the default max_insects
 
 
 def test_torchrl_gymenv_rollout_and_collector():
@@ -16,12 +19,12 @@ def test_torchrl_gymenv_rollout_and_collector():
     check_env_specs(env)  # TorchRL's own conformance check of specs against real rollouts
     env.set_seed(0)
     td = env.rollout(40)
-    assert td["observation"].shape == (40, 88) and td["action"].shape == (40, 7)
+    assert td["observation"].shape == (40, ROW) and td["action"].shape == (40, N_DOF)
     assert np.isfinite(td["next", "reward"].numpy()).all()
     collector = Collector(env, policy=None, frames_per_batch=64, total_frames=128)
     batches = [b for b in collector]
     collector.shutdown()
-    assert len(batches) == 2 and all(b["next", "observation"].shape == (64, 88) for b in batches)
+    assert len(batches) == 2 and all(b["next", "observation"].shape == (64, ROW) for b in batches)
     assert torchrl.__version__
 
 

@@ -11,6 +11,7 @@ from agents import ServoGains, VisualServoAgent
 from agents.servo import APPROACH
 from agents.tracking import InsectTracker
 from envs.hunt import HuntingEnv, HuntingVectorEnv
+from envs.hunt.layout import N_DOF, obs_size
 
 
 def run(env, agent, steps, seed, record=None):
@@ -103,7 +104,7 @@ def test_it_never_outputs_nan_or_exceeds_the_actuator_limits():
     start = np.ones(16, bool)
     for _ in range(250):
         a, _ = agent.predict(obs, episode_start=start)
-        assert a.shape == (16, 7) and np.isfinite(a).all() and np.abs(a).max() <= 1.0
+        assert a.shape == (16, N_DOF) and np.isfinite(a).all() and np.abs(a).max() <= 1.0
         obs, _, te, tr, _ = env.step(a)
         start = te | tr
     rng = np.random.default_rng(0)  # and on arbitrary in-range observations
@@ -117,14 +118,14 @@ def test_from_env_single_wrapped_and_vector_and_bad_input():
     agent = VisualServoAgent.from_env(wrapped)
     obs, _ = wrapped.reset(seed=0)
     a, state = agent.predict(obs)
-    assert a.shape == (7,) and state is None and agent.mode[0] == APPROACH
+    assert a.shape == (N_DOF,) and state is None and agent.mode[0] == APPROACH
     vec = gym.make_vec("AmphibianHuntEasy-v1", num_envs=3, vectorization_mode="vector_entry_point")
     assert VisualServoAgent.from_env(vec).n_envs == 3
     with pytest.raises(ValueError, match="obs_mode='features'"):
         VisualServoAgent.from_env(HuntingEnv("easy", obs_mode="state"))
     with pytest.raises(ValueError, match="action_mode must be 'torque'"):
         VisualServoAgent.from_env(HuntingEnv("easy", action_mode="velocity"))
-    with pytest.raises(ValueError, match="obs must have 88 features"):
+    with pytest.raises(ValueError, match=f"obs must have {obs_size('features', 8)} features"):
         agent.predict(np.zeros(10))
 
 
