@@ -56,6 +56,13 @@ def _clip1(x):
     return min(max(x, -1.0), 1.0)
 
 
+@numba.njit(cache=True, inline="always")
+def _zero_slot(obs, col, size):
+    """An empty slot (invisible or dead insect): obs[col:col + size] = 0."""
+    for j in range(size):
+        obs[col + j] = 0.0
+
+
 @numba.njit(cache=True)
 def encode_features_slot(obs, col, uv, flow, visible, c, flow_scale):
     """One features slot at obs[col:]: uv (4,) px, flow (4,) px/s, c the image centre (px), flow_scale
@@ -66,8 +73,7 @@ def encode_features_slot(obs, col, uv, flow, visible, c, flow_scale):
             obs[col + FEAT_FLOW + j] = _clip1(flow[j] * flow_scale)
         obs[col + FEAT_VISIBLE] = 1.0
     else:
-        for j in range(SLOT_FEATURES):
-            obs[col + j] = 0.0
+        _zero_slot(obs, col, SLOT_FEATURES)
 
 
 @numba.njit(cache=True)
@@ -83,8 +89,7 @@ def encode_state_slot(obs, col, pos, vel, alive, arena, h_lo, h_hi, v_scale):
             obs[col + STATE_VEL + j] = _clip1(vel[j] / v_scale)
         obs[col + STATE_ALIVE] = 1.0
     else:
-        for j in range(SLOT_STATE):
-            obs[col + j] = 0.0
+        _zero_slot(obs, col, SLOT_STATE)
 
 
 @numba.njit(cache=True)
