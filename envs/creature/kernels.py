@@ -9,6 +9,7 @@ numba kernels cannot raise rich errors cheaply: ``OK``, ``NONFINITE`` (an input 
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numba
 import numpy as np
@@ -19,6 +20,12 @@ from .water import submerged_fraction, submerged_height
 N = gen.N_DOF
 NM = gen.N_MASSES
 W_ROWS = 4  # rows of the water array w: buoyancy, linear drag, quadratic drag, sphere radius
+DAMPING = len(gen.PARAMETERS)  # p = (the table's PARAMETERS, then the joint damping of each coordinate)
+N_P = DAMPING + N
+# the creature's parameters as one record (`body_record`): the generated kernels' p, the armature, the water
+# arrays w (W_ROWS, N_MASSES); kernels read them by name (`body_arrays`)
+BODY = np.dtype([("p", "f8", (N_P,)), ("arm", "f8", (N,)), ("w", "f8", (W_ROWS, NM))])
+Body = namedtuple("Body", ["p", "arm", "w"])  # contiguous copies of a BODY record's fields
 OK, NONFINITE, SINGULAR, STALLED = 0, 1, 2, 3
 MAX_STEPS = 100_000  # integrator steps per call before it reports STALLED (never met in the tests)
 _PD_RTOL = 1e-12  # a Cholesky pivot below this fraction of its diagonal counts as singular
@@ -124,26 +131,30 @@ def locked_accel(q, qd, tau, p, arm, w, water, lock, out) -> bool:
 
 
 @numba.njit(cache=True)
-def forward_dynamics_one(q, qd, tau, theta):
-    """Single-state rigid-body fast path: few arguments, since numba's dispatch costs ~0.15 us each."""
+def forward_dynamics_one(q, qd, tau, body):
+    """Single-state rigid-body fast path: few arguments, since numba's dispatch costs ~0.15 us each; body
+    the (1,) `BODY` record array."""
     if not (_all_finite(q) and _all_finite(qd) and _all_finite(tau)):
         raise ValueError("q, qd or tau contains NaN or inf")
-    p, arm, _ = unpack(theta)
+    b = body[0]
     out = np.empty(N)
-    if not gen.forward_dynamics(q, qd, tau, p, arm, out):
+    if not gen.forward_dynamics(q, qd, tau, b.p, b.arm, out):
         raise ValueError("mass matrix D(q) is singular (the report's mass model is, at every q, without armature)")
     return out
 
 
+def body_record(p: np.ndarray, arm: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """The (1,) `BODY` record array of p (N_P,), the armature (N,) and the water arrays (W_ROWS, N_MASSES)."""
+    body = np.zeros(1, dtype=BODY)
+    body["p"], body["arm"], body["w"] = p, arm, w
+    return body
+
+
 @numba.njit(cache=True)
-def unpack(theta):
-    """theta = (rigid params, armature, water arrays) packed flat, see `pack`."""
-    n_p = theta.shape[0] - N - W_ROWS * NM
-    return theta[:n_p], theta[n_p:n_p + N], theta[n_p + N:].reshape((W_ROWS, NM))
-
-
-def pack(p: np.ndarray, arm: np.ndarray, w: np.ndarray) -> np.ndarray:
-    return np.ascontiguousarray(np.concatenate([p, arm, w.ravel()]), dtype=np.float64)
+def body_arrays(body):
+    """A (1,) `BODY` record array -> `Body` of its fields (views)."""
+    b = body[0]
+    return Body(b.p, b.arm, b.w)
 
 
 @numba.njit(cache=True)

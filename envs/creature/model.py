@@ -66,7 +66,7 @@ class CreatureModel:
         self._arm = params.armature_vector()  # muscles' armature plus the body's added mass
         self._w = params.water_arrays()
         self._water = params.has_water
-        self._theta = K.pack(self._p, self._arm, self._w)
+        self._body = K.body_record(self._p, self._arm, self._w)
         self.q_lower = np.asarray(params.q_lower, dtype=np.float64)
         self.q_upper = np.asarray(params.q_upper, dtype=np.float64)
 
@@ -176,7 +176,7 @@ class CreatureModel:
         """qdd = D(q)^-1 (tau - C(q, qd) qd - g(q)) (rigid body, no water terms), (..., 7)."""
         if type(q) is type(qd) is type(tau) is np.ndarray and q.shape == qd.shape == tau.shape == _ONE:
             try:
-                return K.forward_dynamics_one(q, qd, tau, self._theta)
+                return K.forward_dynamics_one(q, qd, tau, self._body)
             except ValueError:
                 pass  # the batched path below names the argument and the batch index
         return self._forward(q, qd, tau, water=False)

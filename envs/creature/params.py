@@ -33,6 +33,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from ._generated import PARAMETERS
 from .table import JOINT_NAMES, Q_LOWER, Q_UPPER
 
 N_DOF = len(JOINT_NAMES)
@@ -155,10 +156,9 @@ class CreatureParams:
         return self.added_mass_coefficient * self.water_density * self.body_volume
 
     def rigid_vector(self) -> np.ndarray:
-        """Parameters in the order of the generated kernels: (m1, m2, I1, I2, a4, gravity), then the
-        joint damping of each coordinate."""
-        return np.array([self.m1, self.m2, self.I1, self.I2, self.a4, self.gravity, *self.joint_damping],
-                        dtype=float)
+        """The generated kernels' p: their PARAMETERS (m1, m2, I1, I2, a4, gravity), read by name, then the
+        joint damping of each coordinate (from `envs.creature.kernels.DAMPING` on)."""
+        return np.array([getattr(self, name) for name in PARAMETERS] + list(self.joint_damping), dtype=float)
 
     def armature_vector(self) -> np.ndarray:
         """What the kernels add to D's diagonal: the muscles' armature plus the body's added mass."""

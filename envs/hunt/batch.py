@@ -30,7 +30,7 @@ class HuntBatch:
         self.K = config.world.max_insects
         self.model = CreatureModel(config.creature)
         self.S = np.zeros(n, dtype=core.state_dtype(self.K))
-        self.P, self.theta = core.pack(config)
+        self.P, self.body = core.pack(config)
         self.obs = np.zeros((n, core.obs_size(config)), dtype=np.float32)
         self.rew = np.zeros(n, dtype=core.REWARD)
         self._zero_noise = np.zeros((n, self.K, 4))
@@ -77,7 +77,7 @@ class HuntBatch:
             self.rew[b] = 0.0
             self._noise_at[b] = NOISE_BLOCK  # a fresh episode starts a fresh block
             noise = self._next_noise(np.array([b]), [rng])
-            core.observe(s, noise, self.P, self.theta, self.obs[b:b + 1])
+            core.observe(s, noise, self.P, self.body, self.obs[b:b + 1])
 
     def _next_noise(self, idx: np.ndarray, rngs: Sequence[np.random.Generator]) -> np.ndarray:
         """This frame's pixel noise (len(idx), K, 4) for envs idx, env idx[i] drawing from rngs[i]."""
@@ -120,7 +120,7 @@ class HuntBatch:
         self.S[idx], self.obs[idx], self.rew[idx] = S, obs, rew
 
     def _run(self, S, actions, noise, obs, rew) -> None:
-        status, b = core.step(S, actions, noise, self.P, self.theta, obs, rew, self._status[:len(S)])
+        status, b = core.step(S, actions, noise, self.P, self.body, obs, rew, self._status[:len(S)])
         if status == 0:
             return
         if not np.isfinite(actions[b]).all():

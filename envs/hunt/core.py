@@ -83,7 +83,7 @@ def state_dtype(K: int) -> np.dtype:
 
 
 def pack(cfg: HuntConfig) -> tuple[np.ndarray, np.ndarray]:
-    """(P, the (1,) `PARAMS` record array; theta, the creature's packed parameters)."""
+    """(P, the (1,) `PARAMS` record array; body, the creature's (1,) `envs.creature.kernels.BODY` record)."""
     w, e, c = cfg.world, cfg.eye, cfg.creature
     P = np.zeros(1, dtype=PARAMS)
     derived = {
@@ -98,8 +98,8 @@ def pack(cfg: HuntConfig) -> tuple[np.ndarray, np.ndarray]:
             P[name] = derived[name]
         else:
             P[name] = next(getattr(o, name) for o in (cfg, w, e) if hasattr(o, name))
-    theta = CK.pack(c.rigid_vector(), c.armature_vector(), c.water_arrays())
-    return P, theta
+    body = CK.body_record(c.rigid_vector(), c.armature_vector(), c.water_arrays())
+    return P, body
 
 
 Limits = namedtuple("Limits", ["tau", "velocity", "lo", "hi"])
@@ -195,9 +195,9 @@ def _obs_buffers(K):
 
 
 @numba.njit(cache=True)
-def observe(S, noise, P, theta, obs):
+def observe(S, noise, P, body, obs):
     """Observation of freshly reset envs (t = 0: no flow yet); also sets the tip, potential and count."""
-    p, arm, w = CK.unpack(theta)
+    p = CK.body_arrays(body).p
     prm = P[0]
     lim = _limits(prm)
     K = S[0].alive.shape[0]
@@ -224,7 +224,7 @@ def _computed_torque(q, qd, action, P, lim, body, D, h, jac, pos, tau, scratch):
 
     The creature knows its own body in water: buoyancy, and the drag that matters for its light tongue.
     """
-    p, arm, w = body
+    p, arm, w = body.p, body.arm, body.w
     vlim, tlim, kv = lim.velocity, lim.tau, P.velocity_gain
     CK.inertia(q, p, arm, D)
     gen.bias(q, qd, p, h)
@@ -256,7 +256,7 @@ def _hunt_physics(q, qd, tau, t_start, duration, h, P, lim, body, pos, vel, aliv
     steps of at most h, and catch along the way: every step's tip path (its Hermite dense output, in
     straight pieces of at most PATH_PIECE) is checked against the insects flying at pos + vel t.
     Returns (status, captures)."""
-    p, arm, w = body
+    p, arm, w = body.p, body.arm, body.w
     qa, T, tip_a, tip_b, tip_m, tip_e = path
     q0, v0, v_end = work[CK.WORK_Q0], work[CK.WORK_V0], work[CK.WORK_V_END]
     work[CK.WORK_META][0] = 0.0
@@ -305,7 +305,7 @@ PATH_PIECE = 0.002  # m: longest straight piece of the tip path that capture che
 def _step_one(s, action, noise, P, lim, body, obs, rew, work, buf, scratch) -> int:
     """One env's control period (see `step`). Returns a creature-kernel status."""
     D, h, tau, q_old, T, eyes, pos_buf, head, lost, caught, jac, path = scratch
-    p = body[0]
+    p = body.p
     K = noise.shape[0]
     dt = P.control_dt
     # work on contiguous copies: numba types record fields as any-layout arrays, which cost more in the
@@ -401,9 +401,9 @@ def _scratch(K):
 
 
 @numba.njit(cache=True)
-def _step_range(S, action, noise, P, theta, obs, rew, status, lo, hi):
+def _step_range(S, action, noise, P, body_record, obs, rew, status, lo, hi):
     """Step envs lo..hi-1; status[b] gets each env's code. Returns the first failing env, or -1."""
-    body = CK.unpack(theta)
+    body = CK.body_arrays(body_record)
     prm = P[0]
     lim = _limits(prm)
     K = noise.shape[1]
@@ -419,30 +419,31 @@ def _step_range(S, action, noise, P, theta, obs, rew, status, lo, hi):
 
 
 @numba.njit(cache=True, parallel=True)
-def _step_parallel(S, action, noise, P, theta, obs, rew, status, n_chunks):
+def _step_parallel(S, action, noise, P, body, obs, rew, status, n_chunks):
     B = S.shape[0]
     for c in numba.prange(n_chunks):
-        _step_range(S, action, noise, P, theta, obs, rew, status, c * B // n_chunks, (c + 1) * B // n_chunks)
+        _step_range(S, action, noise, P, body, obs, rew, status, c * B // n_chunks, (c + 1) * B // n_chunks)
     for b in range(B):
         if status[b] != CK.OK:
             return b
     return -1
 
 
-def step(S: np.ndarray, action: np.ndarray, noise: np.ndarray, P: np.ndarray, theta: np.ndarray,
+def step(S: np.ndarray, action: np.ndarray, noise: np.ndarray, P: np.ndarray, body: np.ndarray,
          obs: np.ndarray, rew: np.ndarray, status: np.ndarray) -> tuple[int, int]:
     """Advance every env by one control period. Returns (status, env index) like the creature kernels.
 
     action (B, N_DOF) in [-1, 1] (clipped; NaN/inf -> NONFINITE), noise (B, K, 4) px, P the (1,) `PARAMS`
-    record array, obs (B, obs_size) out, rew (B,) `REWARD` records out, status (B,) int64 scratch; each
-    env's total reward goes to its ``reward`` field. Large batches run in parallel chunks (each with its
-    own scratch buffers); small ones serially, where threads would cost more.
+    record array, body the creature's (1,) `envs.creature.kernels.BODY` record array, obs (B, obs_size)
+    out, rew (B,) `REWARD` records out, status (B,) int64 scratch; each env's total reward goes to its
+    ``reward`` field. Large batches run in parallel chunks (each with its own scratch buffers); small ones
+    serially, where threads would cost more.
     """
     B = S.shape[0]
     if B >= PARALLEL_MIN_BATCH:
-        first = _step_parallel(S, action, noise, P, theta, obs, rew, status, min(B, 4 * numba.get_num_threads()))
+        first = _step_parallel(S, action, noise, P, body, obs, rew, status, min(B, 4 * numba.get_num_threads()))
     else:
-        first = _step_range(S, action, noise, P, theta, obs, rew, status, 0, B)
+        first = _step_range(S, action, noise, P, body, obs, rew, status, 0, B)
     return (CK.OK, -1) if first < 0 else (int(status[first]), int(first))
 
 
