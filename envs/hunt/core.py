@@ -155,7 +155,6 @@ def _observe(s, q, qd, pos, vel, alive, P, lim, eyes, noise, obs, buf):
     else:  # a fresh episode has no previous frame
         flow[:] = 0.0
     mode = P.obs_mode
-    f, c, base, nw = cam.focal_px, cam.centre, cam.baseline, cam.n_water
     # sort slots nearest first: by stereo range (constant-corrected) for features, true range for state
     for k in range(K):
         order[k] = k
@@ -164,7 +163,7 @@ def _observe(s, q, qd, pos, vel, alive, P, lim, eyes, noise, obs, buf):
             if alive[k]:
                 key[k] = math.sqrt((pos[k, 0] - eyes[0, 0]) ** 2 + (pos[k, 1] - eyes[0, 1]) ** 2
                                    + (pos[k, 2] - eyes[0, 2]) ** 2)
-        elif vis[k] and stereo_point(uv[k], eyes[0], f, c, base, nw, True, point):
+        elif vis[k] and stereo_point(uv[k], eyes[0], cam, True, point):
             key[k] = math.sqrt((point[0] - eyes[0, 0]) ** 2 + (point[1] - eyes[0, 1]) ** 2
                                + (point[2] - eyes[0, 2]) ** 2)
     for i in range(1, K):  # insertion sort, K <= 8 or so
@@ -177,7 +176,7 @@ def _observe(s, q, qd, pos, vel, alive, P, lim, eyes, noise, obs, buf):
         fs = 1.0 / cam.resolution  # flow of one image width per second -> 1
         for i in range(K):
             k = order[i]
-            layout.encode_features_slot(obs, col, uv[k], flow[k], vis[k], c, fs)
+            layout.encode_features_slot(obs, col, uv[k], flow[k], vis[k], cam.centre, fs)
             col += SLOT_FEATURES
     elif mode == OBS_STATE:
         for i in range(K):

@@ -9,7 +9,7 @@ import numba
 import numpy as np
 
 from .insects import InsectState
-from .optics import eye_positions, project_one
+from .optics import EYE_RECORD, eye_positions, eye_record, project_one  # noqa: F401  (re-exported)
 from .params import EyeParams, WorldParams
 
 
@@ -20,30 +20,13 @@ class StereoMeasurement(NamedTuple):
     eyes: np.ndarray  # (B, 2, 3) m: where the eyes were
 
 
-# The eyes as the kernels read them: one record built from (WorldParams, EyeParams) by `eye_record`
-EYE_RECORD = np.dtype([
-    ("n_water", "f8"), ("refraction", "?"),  # the world's water surface
-    ("focal_px", "f8"), ("centre", "f8"), ("resolution", "f8"),  # px: f, the image centre, the image width
-    ("baseline", "f8"), ("eye_height", "f8"), ("quantize", "?"),
-])
-
-
-def eye_record(world: WorldParams, eye: EyeParams) -> np.ndarray:
-    """The (1,) `EYE_RECORD` array of these eyes in this world."""
-    r = np.zeros(1, dtype=EYE_RECORD)
-    r["n_water"], r["refraction"] = world.n_water, world.refraction
-    r["focal_px"], r["centre"], r["resolution"] = eye.focal_px(), 0.5 * eye.resolution, eye.resolution
-    r["baseline"], r["eye_height"], r["quantize"] = eye.baseline, eye.eye_height, eye.quantize
-    return r
-
-
 @numba.njit(cache=True)
 def measure_one(eyes, pts, alive, noise, cam, uv, vis, dist, front):
     """One env's measurement: projection, additive pixel noise (K, 4), quantization, visibility.
 
     ``cam`` is an `EYE_RECORD`."""
     quantize, size = cam.quantize, cam.resolution
-    project_one(eyes, pts, alive, cam.n_water, cam.refraction, cam.focal_px, cam.centre, uv, dist, front)
+    project_one(eyes, pts, alive, cam, uv, dist, front)
     for k in range(pts.shape[0]):
         ok = alive[k] and front[k]
         for j in range(4):

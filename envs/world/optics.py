@@ -33,6 +33,23 @@ def snell_window_half_angle(n: float) -> float:
     return math.asin(1.0 / n)
 
 
+# The eyes as the kernels read them: one record built from (WorldParams, EyeParams) by `eye_record`
+EYE_RECORD = np.dtype([
+    ("n_water", "f8"), ("refraction", "?"),  # the world's water surface
+    ("focal_px", "f8"), ("centre", "f8"), ("resolution", "f8"),  # px: f, the image centre, the image width
+    ("baseline", "f8"), ("eye_height", "f8"), ("quantize", "?"),
+])
+
+
+def eye_record(world: WorldParams, eye: EyeParams) -> np.ndarray:
+    """The (1,) `EYE_RECORD` array of these eyes in this world."""
+    r = np.zeros(1, dtype=EYE_RECORD)
+    r["n_water"], r["refraction"] = world.n_water, world.refraction
+    r["focal_px"], r["centre"], r["resolution"] = eye.focal_px(), 0.5 * eye.resolution, eye.resolution
+    r["baseline"], r["eye_height"], r["quantize"] = eye.baseline, eye.eye_height, eye.quantize
+    return r
+
+
 @numba.njit(cache=True)
 def place_eyes(head, baseline, eye_height, out):
     """The eyes' geometry, for the env kernel and `eye_positions` alike: (left, right) eye positions
@@ -121,12 +138,14 @@ def apparent_ray(ex, ey, ez, px, py, pz, n, refract, out):
 
 
 @numba.njit(cache=True)
-def project_one(eyes, pts, alive, n, refract, f, c, uv, dist, front):
-    """One env: pixels (uL, vL, uR, vR) of its K insects. eyes (2, 3), pts (K, 3), alive (K,).
+def project_one(eyes, pts, alive, cam, uv, dist, front):
+    """One env: pixels (uL, vL, uR, vR) of its K insects. eyes (2, 3), pts (K, 3), alive (K,), cam an
+    `EYE_RECORD`.
 
     Writes uv (K, 4) px, dist (K, 2) apparent distances (m) and front (K,) (in front of both eyes).
     Camera axes: x_c = world +y, y_c = world -x, z_c = world +z; u = c + f x_c / z_c.
     """
+    n, refract, f, c = cam.n_water, cam.refraction, cam.focal_px, cam.centre
     d = np.empty(3)
     for k in range(pts.shape[0]):
         front[k] = False
@@ -151,10 +170,10 @@ def project_one(eyes, pts, alive, n, refract, f, c, uv, dist, front):
 
 
 @numba.njit(cache=True, parallel=True)
-def stereo_project(eyes, pts, alive, n, refract, f, c, uv, dist, front):
-    """`project_one` over a batch: eyes (B, 2, 3), pts (B, K, 3), alive (B, K)."""
-    for b in numba.prange(pts.shape[0]):
-        project_one(eyes[b], pts[b], alive[b], n, refract, f, c, uv[b], dist[b], front[b])
+def stereo_project(eyes, pts, alive, cams, uv, dist, front):
+    """`project_one` over a batch: eyes (B, 2, 3), pts (B, K, 3), alive (B, K), cams the (1,) `EYE_RECORD`."""
+    for b in numba.prange(pts.shape[0]):  # cams[0] inside: a record captured by a parallel loop fails to lower
+        project_one(eyes[b], pts[b], alive[b], cams[0], uv[b], dist[b], front[b])
 
 
 def project(eyes: np.ndarray, points: np.ndarray, alive: np.ndarray, world: WorldParams,
@@ -168,8 +187,8 @@ def project(eyes: np.ndarray, points: np.ndarray, alive: np.ndarray, world: Worl
     uv = np.empty((B, K, 4))
     dist = np.empty((B, K, 2))
     front = np.empty((B, K), dtype=np.bool_)
-    stereo_project(eyes, points, np.ascontiguousarray(alive, dtype=np.bool_), world.n_water,
-                   world.refraction, eye.focal_px(), 0.5 * eye.resolution, uv, dist, front)
+    stereo_project(eyes, points, np.ascontiguousarray(alive, dtype=np.bool_), eye_record(world, eye), uv, dist,
+                   front)
     return uv, dist, front
 
 
@@ -233,17 +252,21 @@ def triangulate(uv: np.ndarray, eyes: np.ndarray, eye: EyeParams, correction: st
         return np.where(valid[..., None], pts, 0.0), valid
     pts = np.zeros(uv.shape[:-1] + (3,))
     valid = np.zeros(uv.shape[:-1], dtype=bool)
-    _triangulate_straight(uv, eyes, f, c, eye.baseline, n_water, correction == "constant", pts, valid)
+    cams = np.zeros(1, dtype=EYE_RECORD)
+    cams["focal_px"], cams["centre"], cams["baseline"], cams["n_water"] = f, c, eye.baseline, n_water
+    _triangulate_straight(uv, eyes, cams, correction == "constant", pts, valid)
     return pts, valid
 
 
 @numba.njit(cache=True)
-def stereo_point(uv, left_eye, f, c, baseline, n_water, constant, out):
+def stereo_point(uv, left_eye, cam, constant, out):
     """One stereo measurement (uL, vL, uR, vR) -> world point ``out`` (3,); False where disparity <= 0.
 
     Straight rays from the left eye (rectified disparity, depth Z = f b / (uL - uR)); ``constant`` divides
-    a height above the surface by n (assumption 7). The fused env step and `triangulate` both use it.
+    a height above the surface by n (assumption 7). The fused env step and `triangulate` both use it; cam
+    is an `EYE_RECORD` (focal_px, centre, baseline, n_water read).
     """
+    f, c, baseline, n_water = cam.focal_px, cam.centre, cam.baseline, cam.n_water
     disparity = uv[0] - uv[2]
     if not disparity > 1e-9:
         out[0] = out[1] = out[2] = 0.0
@@ -258,10 +281,11 @@ def stereo_point(uv, left_eye, f, c, baseline, n_water, constant, out):
 
 
 @numba.njit(cache=True)
-def _triangulate_straight(uv, eyes, f, c, baseline, n_water, constant, pts, valid):
+def _triangulate_straight(uv, eyes, cams, constant, pts, valid):
+    cam = cams[0]
     for b in range(uv.shape[0]):
         for k in range(uv.shape[1]):
-            valid[b, k] = stereo_point(uv[b, k], eyes[b, 0], f, c, baseline, n_water, constant, pts[b, k])
+            valid[b, k] = stereo_point(uv[b, k], eyes[b, 0], cam, constant, pts[b, k])
 
 
 def _triangulate_refracted(uv: np.ndarray, eyes: np.ndarray, eye: EyeParams, n: float
