@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     from agents.errors import ConfigError
     from pipeline.evaluation import evaluate_agent, headline_table, parse_agents, write_report, write_video
-    from pipeline.hyperparams import parse_env_kwargs
+    from pipeline.hyperparams import check_env_kwargs, parse_env_kwargs
 
     try:
         if args.episodes is not None and args.episodes < 1:
@@ -97,9 +97,9 @@ def main(argv: list[str] | None = None) -> int:
         episodes = args.episodes or 200
         seed = 10000 if args.seed is None else args.seed
         out = Path(args.out or "reports/latest")
-        env_kwargs = {}
-        for e in env_ids:
-            env_kwargs = parse_env_kwargs(args.env_kwargs, e)
+        env_kwargs = parse_env_kwargs(args.env_kwargs, env_ids[0])
+        for e in env_ids[1:]:  # the same settings must fit every env evaluated
+            check_env_kwargs(env_kwargs, e)
         rows = [evaluate_agent(s, e, episodes, seed, env_kwargs, progress=not args.no_progress)
                 for e in env_ids for s in specs]
         out.mkdir(parents=True, exist_ok=True)

@@ -34,32 +34,29 @@ def load_hyperparams(path: str | Path, env_id: str) -> dict[str, Any]:
     return dict(data[env_id])
 
 
-def apply_overrides(hyper: dict[str, Any], pairs: list[str]) -> dict[str, Any]:
-    """`-p key=value` overrides; values parse as YAML scalars (`-p learning_rate=1e-4`, `-p n_epochs=3`)."""
-    hyper = dict(hyper)
-    for pair in pairs:
-        if "=" not in pair:
-            raise ConfigError(f"-p expects key=value, got {pair!r}")
-        key, value = pair.split("=", 1)
-        try:
-            hyper[key.strip()] = yaml.safe_load(value)
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"-p {key}: cannot parse {value!r}") from exc
-    return hyper
-
-
-def parse_env_kwargs(pairs: list[str] | None, env_id: str) -> dict[str, Any]:
-    """``--env-kwargs obs_mode=pixels action_mode=velocity``: YAML scalars by name, checked against the env's
-    configuration (an unknown name or bad value is a ConfigError naming it)."""
-    kwargs: dict[str, Any] = {}
+def parse_pairs(pairs: list[str] | None, flag: str, noun: str = "key") -> dict[str, Any]:
+    """``name=value`` strings (-p, --env-kwargs) as a mapping; values parse as YAML scalars."""
+    out: dict[str, Any] = {}
     for pair in pairs or []:
         key, sep, value = pair.partition("=")
         if not sep or not key.strip():
-            raise ConfigError(f"--env-kwargs expects name=value, got {pair!r}")
+            raise ConfigError(f"{flag} expects {noun}=value, got {pair!r}")
         try:
-            kwargs[key.strip()] = yaml.safe_load(value)
+            out[key.strip()] = yaml.safe_load(value)
         except yaml.YAMLError as exc:
-            raise ConfigError(f"--env-kwargs {key}: cannot parse {value!r}") from exc
+            raise ConfigError(f"{flag} {key}: cannot parse {value!r}") from exc
+    return out
+
+
+def apply_overrides(hyper: dict[str, Any], pairs: list[str]) -> dict[str, Any]:
+    """`-p key=value` overrides (`-p learning_rate=1e-4`, `-p n_epochs=3`)."""
+    return {**hyper, **parse_pairs(pairs, "-p")}
+
+
+def parse_env_kwargs(pairs: list[str] | None, env_id: str) -> dict[str, Any]:
+    """``--env-kwargs obs_mode=pixels action_mode=velocity``, checked against the env's configuration (an
+    unknown name or bad value is a ConfigError naming it)."""
+    kwargs = parse_pairs(pairs, "--env-kwargs", "name")
     check_env_kwargs(kwargs, env_id)
     return kwargs
 
