@@ -37,7 +37,6 @@ def read_yaml(path: str | Path, what: str = "config file") -> Any:
         raise ConfigError(f"malformed {what} {path}: {str(exc).splitlines()[0]}") from exc
 
 
-
 def model_config(path: Path) -> dict[str, Any]:
     """A model's run config (config.yaml beside it, or <stem>.config.yaml); {} when there is none."""
     path = Path(path)
