@@ -25,7 +25,7 @@ N_P = DAMPING + N
 # the creature's parameters as one record (`body_record`): the generated kernels' p, the armature, the water
 # arrays w (W_ROWS, N_MASSES); kernels read them by name (`body_arrays`)
 BODY = np.dtype([("p", "f8", (N_P,)), ("arm", "f8", (N,)), ("w", "f8", (W_ROWS, NM))])
-Body = namedtuple("Body", ["p", "arm", "w"])  # contiguous copies of a BODY record's fields
+Body = namedtuple("Body", ["p", "arm", "w"])  # views of a BODY record's fields (`body_arrays`)
 OK, NONFINITE, SINGULAR, STALLED = 0, 1, 2, 3
 MAX_STEPS = 100_000  # integrator steps per call before it reports STALLED (never met in the tests)
 _PD_RTOL = 1e-12  # a Cholesky pivot below this fraction of its diagonal counts as singular
