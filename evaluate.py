@@ -3,6 +3,7 @@
     python evaluate.py --agents servo,random,oracle,ppo=PATH,sac=PATH --env ID[,ID...] --episodes 200
                        --seed 10000 --out reports/NAME [--video]
     python evaluate.py --sweep runs/sweeps/NAME [--agents servo] [--episodes N] [--seed S] [--out DIR]
+    python evaluate.py --benchmark runs/sweeps/benchmark-ppo [more sweep dirs] [--out results]
 
 ``oracle`` is the privileged ceiling (agents.OracleAgent: the servo's controller on the true state with a
 planned target order; ``oracle:earliest_exit`` or ``oracle:nearest`` for another order); ``servo:earliest_exit``,
@@ -20,6 +21,11 @@ A model's VecNormalize statistics and config are found from its path. Bad input:
 across seeds: IQM, mean, median and optimality gap with stratified bootstrap intervals (rliable style), the
 ``--agents`` as references (default: servo), and the trials that failed or were retried. Writes
 ``sweep_report.json``, ``sweep_report.md`` and ``sweep_iqm.png`` (default out: reports/sweep-NAME).
+
+``--benchmark`` writes the benchmark's results (`pipeline.benchmark`): every tier the sweeps trained on, its
+references (the bound, the oracle, the tier's best classical hunter, random) and each configuration's runs
+across seeds, with the probability that a run beats the classical hunter; ``benchmark.json``,
+``benchmark.md`` and ``benchmark_profile.png`` (default out: results/).
 """
 
 from __future__ import annotations
@@ -68,6 +74,23 @@ def evaluate_sweep_cli(args: argparse.Namespace) -> int:
     return 0
 
 
+def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
+    from agents.errors import ConfigError
+    from pipeline.benchmark import build_results, write_results
+
+    dirs = [Path(d) for d in args.benchmark]
+    missing = [d for d in dirs if not d.is_dir()]
+    if missing:
+        raise ConfigError(f"--benchmark: not a sweep dir: {missing[0]}")
+    results = build_results(dirs, args.episodes, args.seed)
+    out = Path(args.out or "results")
+    write_results(results, out)
+    for v in results["verdicts"]:
+        print(v["verdict"], f"({v['env']})")
+    print(f"results: {out / 'benchmark.md'}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = _Parser(prog="evaluate.py", description=__doc__.splitlines()[0])
     ap.add_argument("--agents", default=None,
@@ -91,6 +114,9 @@ def main(argv: list[str] | None = None) -> int:
                          "otherwise gets the ones its run was trained with, from its config)")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar (episodes done per agent)")
     ap.add_argument("--sweep", default=None, metavar="SWEEP_DIR", help="report across a sweep's seeds")
+    ap.add_argument("--benchmark", nargs="+", default=None, metavar="SWEEP_DIR",
+                    help="the benchmark's results (results/benchmark.json, .md): every finished trial of these sweep "
+                         "dirs against the oracle, the bound, each tier's best classical hunter and random")
     args = ap.parse_args(argv)
     from agents.errors import ConfigError
     from pipeline.evaluation import evaluate_agent, headline_table, parse_agents, write_report, write_video
@@ -103,6 +129,10 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--seed must be in [0, 2**32 - 1 - episodes], got {args.seed}")
         if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
             raise ConfigError(f"--out {args.out} is a file, not a folder")
+        if args.benchmark is not None:
+            if args.sweep is not None or args.video or args.env_kwargs or args.agents is not None or args.env:
+                raise ConfigError("--benchmark takes only --episodes, --seed and --out")
+            return evaluate_benchmark_cli(args)
         if args.sweep is not None:
             if args.video or args.env_kwargs:
                 raise ConfigError(f"{'--video' if args.video else '--env-kwargs'} does not apply with --sweep")

@@ -6,7 +6,8 @@ target's image point through the exact refraction (`envs.world.project`, noise-f
 planned each frame over the insects' true future paths (straight flight; a `leave` arena's exit time is
 known): the body is modelled swimming at ``plan_speed`` and each catch costing ``plan_overhead`` s, an insect
 counts as catchable if the model reaches it before it leaves (or the episode ends), and the order catches
-the most insects, then leaves the most time to spare at its tightest catch (before that insect leaves, or
+the most value (the insects' values from the true state: each worth 1, but the forage tier's large prey),
+then leaves the most time to spare at its tightest catch (before that insect leaves, or
 the episode ends), then catches soonest (the sum of catch times). ``order="best"`` searches every order (up to
 `MAX_EXACT_ORDER` live insects; earliest-exit-first beyond), ``"earliest_exit"`` targets the catchable
 insect that leaves first, ``"nearest"`` the nearest insect (the servo's rule, without its hysteresis). The
@@ -122,7 +123,7 @@ def _better(c1, m1, s1, c2, m2, s2):
 
 
 @numba.njit(cache=True)
-def _plan_one(pos, vel, alive, hx, hy, remaining, cur, keep, order, speed, overhead, half_width, leave, dt):
+def _plan_one(pos, vel, alive, value, hx, hy, remaining, cur, keep, order, speed, overhead, half_width, leave, dt):
     """One env's target slot (or -1): see the module doc."""
     K = alive.shape[0]
     idx = np.empty(K, dtype=np.int64)
@@ -161,7 +162,8 @@ def _plan_one(pos, vel, alive, hx, hy, remaining, cur, keep, order, speed, overh
                                                or (deadline[i] == deadline[best] and first_t[i] < first_t[best])):
                 best = i
         return idx[best if best >= 0 else fallback]
-    # best: depth-first over every order, the most catches, then the smallest sum of catch times
+    # best: depth-first over every order, the most value caught (the most catches where each insect is worth
+    # 1), then the most time to spare, then the smallest sum of catch times
     cur_i = -1
     for i in range(n):
         if idx[i] == cur:
@@ -169,8 +171,9 @@ def _plan_one(pos, vel, alive, hx, hy, remaining, cur, keep, order, speed, overh
     choice = np.zeros(n + 1, dtype=np.int64)
     path = np.zeros(n + 1, dtype=np.int64)
     sx, sy, st, ssum, smin = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
-    sx[0], sy[0], st[0], ssum[0], smin[0] = hx, hy, 0.0, 0.0, np.inf
-    first_count = np.full(n, -1, dtype=np.int64)
+    sval = np.empty(n + 1)  # the prefix's value
+    sx[0], sy[0], st[0], ssum[0], smin[0], sval[0] = hx, hy, 0.0, 0.0, np.inf, 0.0
+    first_count = np.full(n, -1.0)  # each first target's best plan: its value, ...
     first_sum = np.full(n, np.inf)
     first_min = np.full(n, -np.inf)
     used = 0
@@ -178,8 +181,8 @@ def _plan_one(pos, vel, alive, hx, hy, remaining, cur, keep, order, speed, overh
     while d >= 0:
         if choice[d] >= n:  # every extension of this prefix tried: the prefix itself is a plan
             f = path[0]
-            if d > 0 and _better(d, smin[d], ssum[d], first_count[f], first_min[f], first_sum[f]):
-                first_count[f], first_min[f], first_sum[f] = d, smin[d], ssum[d]
+            if d > 0 and _better(sval[d], smin[d], ssum[d], first_count[f], first_min[f], first_sum[f]):
+                first_count[f], first_min[f], first_sum[f] = sval[d], smin[d], ssum[d]
             d -= 1
             if d >= 0:
                 used &= ~(1 << path[d])
@@ -198,6 +201,7 @@ def _plan_one(pos, vel, alive, hx, hy, remaining, cur, keep, order, speed, overh
         used |= 1 << j
         sx[d + 1], sy[d + 1] = px[j] + vx[j] * tc, py[j] + vy[j] * tc
         st[d + 1], ssum[d + 1] = tc, ssum[d] + tc
+        sval[d + 1] = sval[d] + value[idx[j]]
         smin[d + 1] = min(smin[d], deadline[j] - tc)
         d += 1
         choice[d] = 0
@@ -215,17 +219,18 @@ def _plan_one(pos, vel, alive, hx, hy, remaining, cur, keep, order, speed, overh
 
 
 @numba.njit(cache=True)
-def plan_targets(pos, vel, alive, head, remaining, current, replan, order, speed, overhead, keep, half_width,
+def plan_targets(pos, vel, alive, value, head, remaining, current, replan, order, speed, overhead, keep, half_width,
                  leave, dt, out):
     """Each env's target slot out (B,) (-1: none), replanned where ``replan`` (B,), else kept while alive.
-    pos, vel (B, K, 3), alive (B, K), head (B, 3), remaining (B,) s left in the episode."""
+    pos, vel (B, K, 3), alive (B, K), value (B, K) each insect's worth (order "best" maximizes the value
+    caught), head (B, 3), remaining (B,) s left in the episode."""
     for b in range(pos.shape[0]):
         cur = current[b]
         if not replan[b] and cur >= 0 and alive[b, cur]:
             out[b] = cur
         else:
-            out[b] = _plan_one(pos[b], vel[b], alive[b], head[b, 0], head[b, 1], remaining[b], cur, keep, order,
-                               speed, overhead, half_width, leave, dt)
+            out[b] = _plan_one(pos[b], vel[b], alive[b], value[b], head[b, 0], head[b, 1], remaining[b], cur, keep,
+                               order, speed, overhead, half_width, leave, dt)
 
 
 # -------------------------------------------------------------------------------------------------- agent
@@ -315,7 +320,8 @@ class OracleAgent(ServoController):
         remaining = (horizon - S["t"]) * self.dt
         half_width, leave = self._world
         target = np.empty(B, dtype=np.int64)
-        plan_targets(pos, vel, alive, head, remaining.astype(np.float64), self.target, self.mode == APPROACH,
+        value = S["value"].astype(np.float64)
+        plan_targets(pos, vel, alive, value, head, remaining.astype(np.float64), self.target, self.mode == APPROACH,
                      ORDERS.index(self.order), self.plan_speed, self.plan_overhead, KEEP_TOLERANCE,
                      half_width, leave, self.dt, target)
         self.target = target

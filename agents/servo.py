@@ -8,7 +8,9 @@ It sees only the env's ``features`` observation (never the true insect state) an
    ``tracker="imm"``, interacting-multiple-model filters, a quiet and a maneuvering motion model), and
    pick the nearest one (assumption 9) with hysteresis, or (``target_order="earliest_exit"``) the one whose
    constant-velocity estimate leaves the arena first among those it can still reach (the oracle's planner,
-   `agents.oracle.plan_targets`, on the tracks instead of the true state);
+   `agents.oracle.plan_targets`, on the tracks instead of the true state), or (``"value"``) the first of
+   the order that catches the most expected value (the planner's best order, each track's value guessed
+   from its speed: `prey_value_estimate`);
 2. control: image-based visual servoing drives the target's image point (mean of both eyes) to the image
    centre, v = lambda Z e + (the target's estimated velocity), commanding the body; the body rises to the top
    of its depth band; jaw and tongue point straight up; when the predicted lateral miss at the tip's arrival
@@ -170,7 +172,9 @@ class ServoController:
         return np.clip(tau / self.tau_lim, -1.0, 1.0).astype(np.float32)
 
 
-TARGET_ORDERS = ("nearest", "earliest_exit")  # the servo's target choices: nearest-first (default), from its tracks
+# the servo's target choices, from its tracks: nearest-first (default, assumption 9), earliest exit first, or
+# the order that catches the most expected value (`prey_value_estimate`: the forage tier's prey kinds)
+TARGET_ORDERS = ("nearest", "earliest_exit", "value")
 TRACKERS = ("kalman", "imm")  # its trackers: constant-velocity Kalman (default), interacting multiple models
 # what it does with its eyes' latency (EyeParams.latency, which it knows as part of its own body): take the
 # picture as the present (the report's servo, default), or triangulate from where the head was when the
@@ -186,6 +190,26 @@ SEARCHES = ("hold", "sweep")
 TRIANGULATIONS = ("constant", "exact")
 WAYPOINT_REACHED = 0.03  # m: a sweep waypoint counts as reached this near the head
 EXIT_MIN_HITS = 30  # frames a track must have been measured before its velocity ranks it (training seeds)
+
+
+def prey_value_estimate(speed: np.ndarray, config: HuntConfig) -> np.ndarray:
+    """The expected value of insects flying at horizontal ``speed`` (m/s, any shape), from the world's prey
+    kinds, which the hunter knows as the task's (`envs.world.prey`): a small insect's speed is uniform in
+    ``speed``, a large one's (chance ``large_fraction``, worth ``large_value``) that times ``large_speed``;
+    the posterior chance of large given the speed, by Bayes, weights the values. Faster than any small
+    insect: large; slower than any large one: small. All ones without prey kinds."""
+    w = config.world
+    speed = np.asarray(speed, dtype=float)
+    if not w.prey_kinds:
+        return np.ones_like(speed)
+    lo, hi = w.speed
+    f, p = w.large_speed, w.large_fraction
+    width = max(hi - lo, 1e-9)
+    like_small = np.where((speed >= lo) & (speed <= hi), 1.0 / width, 0.0)
+    like_large = np.where((speed >= f * lo) & (speed <= f * hi), 1.0 / (f * width), 0.0)
+    num, den = p * like_large, p * like_large + (1.0 - p) * like_small
+    large = np.where(den > 0, num / np.maximum(den, 1e-300), (speed > 0.5 * (hi + f * lo)).astype(float))
+    return 1.0 + (w.large_value - 1.0) * large
 
 
 def sweep_waypoints(config: HuntConfig, spacing: float = 1.0) -> np.ndarray:
@@ -304,8 +328,8 @@ class VisualServoAgent(ServoController):
         return out
 
     def _choose_targets(self, head: np.ndarray) -> None:
-        if self.target_order == "earliest_exit":
-            self._choose_earliest_exit(head)
+        if self.target_order != "nearest":
+            self._choose_planned(head)
             return
         tr = self.tracker
         dist = np.linalg.norm(self.estimate()[..., :3] - head[:, None, :], axis=-1)
@@ -319,10 +343,12 @@ class VisualServoAgent(ServoController):
         switch &= self.mode == APPROACH  # never change target mid-strike
         self.target = np.where(switch, best, np.where(cur_ok, cur, -1))
 
-    def _choose_earliest_exit(self, head: np.ndarray) -> None:
-        """Earliest exit first on the confirmed tracks' constant-velocity estimates: the oracle's planner
-        (`agents.oracle.plan_targets`, order "earliest_exit") with the tracks for the true state; replanned
-        only while approaching (never mid-strike), a target kept while its track lives otherwise."""
+    def _choose_planned(self, head: np.ndarray) -> None:
+        """The oracle's planner (`agents.oracle.plan_targets`) on the confirmed tracks' constant-velocity
+        estimates instead of the true state: order "earliest_exit" (earliest exit first), or for "value" its
+        order "best" (the most value caught) with each track's value estimated from its speed
+        (`prey_value_estimate`); replanned only while approaching (never mid-strike), a target kept while its
+        track lives otherwise."""
         from .oracle import ORDERS, PLAN_OVERHEAD, PLAN_SPEED, plan_targets
 
         tr = self.tracker
@@ -334,10 +360,16 @@ class VisualServoAgent(ServoController):
         w = self.config.world
         cur = np.asarray(self.target, dtype=np.int64)
         out = np.empty(self.n_envs, dtype=np.int64)
+        if self.target_order == "value":
+            order = ORDERS.index("best")
+            value = prey_value_estimate(np.hypot(x[..., 3], x[..., 4]), self.config)
+        else:
+            order = ORDERS.index("earliest_exit")
+            value = np.ones(alive.shape)
         plan_targets(np.ascontiguousarray(x[..., :3]), np.ascontiguousarray(x[..., 3:]), alive,
-                     np.ascontiguousarray(head, dtype=np.float64), remaining.astype(np.float64), cur,
-                     self.mode == APPROACH, ORDERS.index("earliest_exit"), PLAN_SPEED, PLAN_OVERHEAD, 0.0,
-                     w.arena_half_width, w.boundary == "leave", self.dt, out)
+                     np.ascontiguousarray(value), np.ascontiguousarray(head, dtype=np.float64),
+                     remaining.astype(np.float64), cur, self.mode == APPROACH, order, PLAN_SPEED, PLAN_OVERHEAD,
+                     0.0, w.arena_half_width, w.boundary == "leave", self.dt, out)
         idx = np.arange(self.n_envs)
         cur_ok = (cur >= 0) & tr.active[idx, np.maximum(cur, 0)]
         self.target = np.where(self.mode == APPROACH, out, np.where(cur_ok, cur, -1))

@@ -27,7 +27,7 @@ from agents.servo import DELAYS, SEARCHES, TARGET_ORDERS, TRACKERS, TRIANGULATIO
 from envs.creature import CreatureModel
 from envs.creature.params import N_DOF
 from envs.world import head_position
-from envs.world.ceiling import ReachModel, reachability_counts
+from envs.world.ceiling import ReachModel, reachability_counts, reachability_values
 
 from .hyperparams import TIER_OF
 from .stats import capture_rate, mean, normalized_capture_rate_ci, stratified_bootstrap_ci
@@ -52,7 +52,7 @@ BEST_CLASSICAL = {
     "easy": "servo", "standard": "servo", "hard": "servo",
     "erratic": "servo:earliest_exit+imm", "evasive": "servo:earliest_exit+imm", "waves": "servo:earliest_exit+imm",
     "leaves": "servo", "latency": "servo:earliest_exit+imm+predict", "dusk": "servo:imm+sweep+exact",
-    "canopy": "servo:imm+exact",
+    "canopy": "servo:imm+exact", "forage": "servo:imm",
 }
 
 
@@ -151,7 +151,7 @@ def bootstrap_ci(x: np.ndarray, seed: int, n: int = 10_000) -> list[float]:
     return list(stratified_bootstrap_ci([x], mean, reps=n, seed=seed)[1:])
 
 
-_BOUNDS: dict[str, np.ndarray] = {}
+_BOUNDS: dict[str, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def has_bound(env: Any) -> bool:
@@ -166,19 +166,33 @@ def episode_bounds(env: Any, env_id: str) -> np.ndarray:
     catch, and those catchable one at a time (`envs.world.ceiling`, over the registered time limit). Cached
     by the episodes' first states, so every agent of a report shares one computation. A ValueError for
     evading insects (`has_bound`)."""
+    return _episode_reach(env, env_id)[0]
+
+
+def episode_value_bounds(env: Any, env_id: str) -> np.ndarray:
+    """(E, 2) per episode of a freshly reset (native vector) env: the value of its insects and the most value
+    any agent could catch (`envs.world.ceiling.reachability_values`; the counts where every insect is worth
+    1). Cached with `episode_bounds`."""
+    return _episode_reach(env, env_id)[1]
+
+
+def _episode_reach(env: Any, env_id: str) -> tuple[np.ndarray, np.ndarray]:
+    """(`episode_bounds`, `episode_value_bounds`), one computation, cached."""
     S = true_states(env)
     config = env.unwrapped.config if hasattr(env, "unwrapped") else env.config
     model = ReachModel.from_config(config, gym.spec(env_id).max_episode_steps)
     # erratic flight: the bound flies the insects on the episodes' own draws (replayed, the env's untouched)
     noise = hunt_batch(env)[1].flight_noise(range(len(S)), model.steps) if model.erratic else None
-    key = repr(model) + S[["pos", "vel", "alive", "q"]].tobytes().hex()
+    key = repr(model) + S[["pos", "vel", "alive", "q", "value"]].tobytes().hex()
     if noise is not None:
         key += hashlib.sha256(noise.tobytes()).hexdigest()
     if key not in _BOUNDS:
         if len(_BOUNDS) > 64:
             _BOUNDS.clear()
         head = head_position(CreatureModel(config.creature), S["q"])
-        _BOUNDS[key] = reachability_counts(model, S["pos"], S["vel"], S["alive"].astype(bool), head, noise)
+        alive = S["alive"].astype(bool)
+        _BOUNDS[key] = (reachability_counts(model, S["pos"], S["vel"], alive, head, noise),
+                        reachability_values(model, S["pos"], S["vel"], alive, head, S["value"], noise))
     return _BOUNDS[key]
 
 
@@ -202,9 +216,12 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
     obs, _ = env.reset(seed=seed)
     counts = episode_bounds(env, env_id) if has_bound(env) else None  # evasion: no sound bound (None)
     bound = None if counts is None else counts[:, 1] / np.maximum(counts[:, 0], 1)
+    values = episode_value_bounds(env, env_id) if counts is not None else None
+    value_bound = None if values is None else values[:, 1] / np.maximum(values[:, 0], 1e-12)
     start = np.ones(episodes, dtype=bool)
     done = np.zeros(episodes, dtype=bool)
     rate, success = np.zeros(episodes), np.zeros(episodes, dtype=bool)
+    value_rate, value_caught = np.zeros(episodes), np.zeros(episodes)
     first, energy, ret = np.full(episodes, np.nan), np.zeros(episodes), np.zeros(episodes)
     for _ in range(max_steps + 1):
         action, _ = agent.predict(obs, episode_start=start)
@@ -215,6 +232,8 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
         if ended.any():
             rate[ended] = capture_rate(info["captures"][ended], info["insects_spawned"][ended])
             success[ended] = info["is_success"][ended]
+            value_caught[ended] = info["value_caught"][ended]
+            value_rate[ended] = info["value_caught"][ended] / np.maximum(info["value_spawned"][ended], 1e-12)
             energy[ended] = info["energy"][ended]
             fc = info["first_capture_step"][ended]
             first[ended] = np.where(fc >= 0, fc * env.config.control_dt, np.nan)
@@ -228,6 +247,8 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
         bar.close()
     caught = ~np.isnan(first)
     norm = (None, None, None) if bound is None else normalized_capture_rate_ci(rate, bound, reps=10_000, seed=seed)
+    vnorm = (None, None, None) if value_bound is None else normalized_capture_rate_ci(value_rate, value_bound,
+                                                                                     reps=10_000, seed=seed)
     return {
         "agent": spec.name, "algo": spec.kind, "model": None if spec.path is None else str(spec.path),
         "env_kwargs": kwargs, "env": env_id, "episodes": episodes, "capture_rate": float(rate.mean()),
@@ -236,6 +257,11 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
         "reachability_bound_ci95": None if bound is None else bootstrap_ci(bound, seed),
         "episodes_with_unreachable_insect": None if counts is None else float((counts[:, 2] < counts[:, 0]).mean()),
         "normalized_capture_rate": norm[0], "normalized_capture_rate_ci95": list(norm[1:]),
+        # value (the forage tier's prey kinds; equal to the capture figures where every insect is worth 1)
+        "value_rate": float(value_rate.mean()), "value_rate_ci95": bootstrap_ci(value_rate, seed),
+        "mean_value_caught": float(value_caught.mean()),
+        "value_bound": None if value_bound is None else float(value_bound.mean()),
+        "normalized_value_rate": vnorm[0], "normalized_value_rate_ci95": list(vnorm[1:]),
         "success_rate": float(success.mean()),
         "mean_time_to_first_capture_s": float(first[caught].mean()) if caught.any() else None,
         "mean_energy": float(energy.mean()), "mean_return": float(ret.mean()),

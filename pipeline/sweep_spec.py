@@ -8,6 +8,7 @@ A sweep YAML (``configs/sweeps/NAME.yaml``)::
     configurations:                     # name -> train.py settings
       ppo: {algo: ppo, timesteps: 3000000}
       sac: {algo: sac, config: configs/sac.yaml, timesteps: 1000000, n_envs: 8, params: {learning_starts: 10000}}
+      ppo-pixels: {algo: ppo, env_kwargs: {obs_mode: pixels}}   # the env's keywords (train.py --env-kwargs)
     trial: {checkpoint_every: 50000, eval_every: 50000, eval_episodes: 32}   # per-run train.py options
     resources: {cpus_per_trial: 1}      # Ray resources a trial reserves
     max_failures: 2                     # retries of a failed trial (its worker died, it raised)
@@ -33,7 +34,7 @@ from .training import DEFAULT_CONFIG, run_config
 ROOT = Path(__file__).resolve().parents[1]
 TOP_KEYS = {"name", "description", "seeds", "envs", "configurations", "trial", "resources", "max_failures",
             "max_concurrent_trials", "evaluation"}
-CONFIG_KEYS = {"algo", "config", "timesteps", "n_envs", "params"}
+CONFIG_KEYS = {"algo", "config", "timesteps", "n_envs", "params", "env_kwargs"}
 TRIAL_KEYS = {"checkpoint_every", "eval_every", "eval_episodes"}
 EVALUATION = {"episodes": 100, "seed": 10000}  # evaluate.py --sweep's defaults
 
@@ -161,10 +162,14 @@ def load_sweep(path: str | Path) -> Sweep:
             config_file = _config_path(settings.get("config"), algo, path.parent)
         except ConfigError as exc:
             raise ConfigError(f"{where}.config: {exc}") from exc
+        env_kwargs = settings.get("env_kwargs")
+        if env_kwargs is not None and not isinstance(env_kwargs, dict):
+            raise ConfigError(f"{where}.env_kwargs must be a mapping of env keyword -> value, got {env_kwargs!r}")
         for env_id in env_ids:
             for seed in seeds:
                 try:
-                    cfg = run_config(algo, env_id, seed, timesteps, config_file, overrides, n_envs, **trial_opts)
+                    cfg = run_config(algo, env_id, seed, timesteps, config_file, overrides, n_envs, **trial_opts,
+                                     env_kwargs=env_kwargs)
                 except ConfigError as exc:
                     raise ConfigError(f"{where}: {exc}") from exc
                 cfg["sweep"] = {"name": name, "configuration": cname}

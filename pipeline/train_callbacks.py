@@ -32,6 +32,7 @@ class HuntMetricsCallback(BaseCallback):
         self._rates: list[float] = []
         self._ttc: list[float] = []
         self._energy: list[float] = []
+        self._values: list[float] = []  # value caught / spawned (the forage tier's prey kinds)
         self.control_dt = 0.0
 
     def _init_callback(self) -> None:  # the env's own control period, not a copy of its default
@@ -47,15 +48,19 @@ class HuntMetricsCallback(BaseCallback):
             if first >= 0:
                 self._ttc.append(first * self.control_dt)
             self._energy.append(float(ep.get("energy", 0.0)))
+            if "value_spawned" in ep:
+                self._values.append(float(ep["value_caught"]) / max(float(ep["value_spawned"]), 1e-12))
         if self._rates:
             self.logger.record("charts/capture_rate", float(np.mean(self._rates)))
             self.logger.record("charts/energy_j", float(np.mean(self._energy)))
+            if self._values:
+                self.logger.record("charts/value_rate", float(np.mean(self._values)))
             if self._ttc:
                 self.logger.record("charts/time_to_capture_s", float(np.mean(self._ttc)))
         return True
 
     def _on_rollout_end(self) -> None:
-        self._rates, self._ttc, self._energy = [], [], []
+        self._rates, self._ttc, self._energy, self._values = [], [], [], []
 
 
 def checkpoint_paths(ckpt: Path) -> tuple[Path | None, Path | None]:

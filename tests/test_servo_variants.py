@@ -78,7 +78,7 @@ def test_earliest_exit_prefers_the_track_about_to_leave_over_the_nearest_slow_on
         agent.target[:] = -1
         agent._choose_targets(head)
         chosen[order] = int(agent.target[0])
-    assert chosen == {"nearest": 0, "earliest_exit": 1}
+    assert chosen == {"nearest": 0, "earliest_exit": 1, "value": 1}  # value: the most catches, alike here
 
 
 def test_on_hard_episodes_the_variant_chooses_other_targets_than_nearest_and_never_switches_mid_strike():

@@ -8,6 +8,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -235,6 +236,24 @@ def test_trial_names_and_configs_follow_the_grid(tmp_path):
     assert all(t.cfg["timesteps"] == 777 and t.algo == "sac" for t in sweep.trials if t.configuration == "b")
 
 
+def test_a_configuration_sets_the_envs_keywords_and_a_bad_one_names_it(tmp_path):
+    spec = {**TINY, "envs": ["AmphibianHuntEasy-v1", "AmphibianHuntForage-v1"],
+            "configurations": {"eyes": {"algo": "ppo", "env_kwargs": {"obs_mode": "pixels"}},
+                               "plain": {"algo": "ppo"}}}
+    sweep = load_sweep(write(tmp_path / "k.yaml", spec))
+    eyes = [t for t in sweep.trials if t.configuration == "eyes"]
+    assert eyes and all(t.cfg["env_kwargs"] == {"obs_mode": "pixels"} for t in eyes)
+    assert all(not t.cfg.get("env_kwargs") for t in sweep.trials if t.configuration == "plain")
+    ladder = {**spec, "envs": ["AmphibianHuntForage-v1"],
+              "configurations": {"calm": {"algo": "ppo", "env_kwargs": {"severity": 0}}}}
+    (calm,) = load_sweep(write(tmp_path / "l.yaml", {**ladder, "seeds": [0]})).trials
+    assert calm.cfg["env_kwargs"] == {"severity": 0}
+    with pytest.raises(ConfigError, match="configurations.calm: .*unknown parameter 'severity'"):
+        load_sweep(write(tmp_path / "m.yaml", {**ladder, "envs": ["AmphibianHuntEasy-v1"]}))
+    with pytest.raises(ConfigError, match=r"configurations\.x\.env_kwargs must be a mapping"):
+        load_sweep(write(tmp_path / "n.yaml", {**TINY, "configurations": {"x": {"algo": "ppo", "env_kwargs": [1]}}}))
+
+
 def test_latest_checkpoint_skips_incomplete_sets(tmp_path):
     import zipfile
 
@@ -393,3 +412,49 @@ def test_the_report_counts_a_trial_finished_after_the_sweep_recorded_it(killed_s
     report = evaluate_sweep(sweep, episodes=1, references=[])
     assert report["failed"] == [] and report["per_env"][0]["n_runs"] == 2  # its run dir says it finished
     assert [r["trial"] for r in report["retried"]] == [KILLED]
+
+
+def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_sweep, tmp_path):
+    out = cli("evaluate.py", "--benchmark", str(killed_sweep["out"]), "--episodes", "3", "--out", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    results = json.loads((tmp_path / "benchmark.json").read_text())
+    rows = {r["agent"]: r for r in results["rows"]}
+    assert list(rows) == ["oracle", "classical", "random", "ppo"]
+    assert rows["classical"]["agent_spec"] == "servo" and rows["oracle"]["seeds"] is None
+    ppo = rows["ppo"]
+    assert ppo["seeds"] == [0, 1] and ppo["env"] == "AmphibianHuntEasy-v1" and ppo["severity"] is None
+    assert ppo["env_steps"] >= 30000 and ppo["wall_clock_s"] > 0
+    # each seed's score is evaluate.py's row for its model on the same episodes
+    from pipeline.evaluation import AgentSpec, evaluate_agent
+
+    for seed, score in zip(ppo["seeds"], ppo["per_seed_capture_rate"], strict=True):
+        model = killed_sweep["out"] / "trials" / f"ppo-AmphibianHuntEasy-v1-s{seed}" / "model.zip"
+        alone = evaluate_agent(AgentSpec("ppo", "ppo", model), "AmphibianHuntEasy-v1", 3, 10000)
+        assert score == round(alone["capture_rate"], 4)
+    servo = rows["classical"]["score_value"]
+    share = np.mean([(s > servo) + 0.5 * (s == servo) for s in ppo["per_seed_score"]])
+    assert ppo["probability_of_improvement"] == pytest.approx(share, abs=1e-4)
+    lo, hi = ppo["probability_of_improvement_ci95"]
+    assert 0 <= lo <= ppo["probability_of_improvement"] <= hi <= 1
+    (verdict,) = results["verdicts"]
+    assert verdict["verdict"].startswith("ppo ") and "of the ceiling" in verdict["verdict"]
+    md = (tmp_path / "benchmark.md").read_text()
+    assert "| easy | - | ppo | 2 |" in md and (tmp_path / "benchmark_profile.png").stat().st_size > 1000
+    for bad in (["--benchmark", str(tmp_path / "nope")],
+                ["--benchmark", str(killed_sweep["out"]), "--agents", "servo"]):
+        out = cli("evaluate.py", *bad)
+        assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, out.stderr
+
+
+def test_probability_of_improvement_and_the_performance_profile_count_runs():
+    from pipeline.benchmark import performance_profile, probability_of_improvement
+
+    p, lo, hi = probability_of_improvement(np.array([0.5, 0.7, 0.9, 0.7]), 0.7)
+    assert p == pytest.approx((0 + 0.5 + 1 + 0.5) / 4) and lo <= p <= hi
+    assert probability_of_improvement(np.array([0.9, 0.95]), 0.5)[:3] == [1.0, 1.0, 1.0]
+    results = {"rows": [{"agent": "a", "normalized_score": 0.6, "per_seed_normalized_score": [0.2, 0.6, 1.0]},
+                        {"agent": "a", "normalized_score": 0.5, "per_seed_normalized_score": [0.5]},
+                        {"agent": "b", "normalized_score": None}]}
+    prof = performance_profile(results, np.array([0.0, 0.55, 0.9]))
+    assert list(prof) == ["a"]
+    np.testing.assert_allclose(prof["a"], [(1 + 1) / 2, (2 / 3 + 0) / 2, (1 / 3 + 0) / 2])

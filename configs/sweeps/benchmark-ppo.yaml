@@ -2,14 +2,15 @@
 # x 10 training seeds, 3M env steps each (the committed PPO models' budget on standard and hard), on Ray Tune.
 #   python train.py --sweep configs/sweeps/benchmark-ppo.yaml     # -> runs/sweeps/benchmark-ppo/ (resumable:
 #                                                                 #    the same command finishes the grid)
-#   python evaluate.py --sweep runs/sweeps/benchmark-ppo          # -> reports/sweep-benchmark-ppo/
-# Cost on the 2-core reference machine, one CPU per trial: ~9 min per trial (3M steps at ~5.6k steps/s),
-# 100 trials: ~15 trial-hours, ~7.5 h of wall-clock two trials at a time; it is run across sessions.
+#   python evaluate.py --benchmark runs/sweeps/benchmark-ppo --out results   # -> results/benchmark.json, .md
+# Cost on the 2-core reference machine, one CPU per trial, two trials at a time: ~17 min per trial (3M steps at
+# ~2.9k steps/s each, both cores busy; measured on the hard tier's first runs), 110 trials: ~16 h of wall-clock;
+# it is run across sessions.
 name: benchmark-ppo
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
 envs: [AmphibianHuntHard-v1, AmphibianHuntLeaves-v1, AmphibianHuntCanopy-v1, AmphibianHuntWaves-v1,
        AmphibianHuntDusk-v1, AmphibianHuntLatency-v1, AmphibianHunt-v1, AmphibianHuntEasy-v1,
-       AmphibianHuntErratic-v1, AmphibianHuntEvasive-v1]
+       AmphibianHuntErratic-v1, AmphibianHuntEvasive-v1, AmphibianHuntForage-v1]
 configurations:
   ppo: {algo: ppo, config: configs/ppo.yaml, timesteps: 3000000}
 trial: {checkpoint_every: 250000, eval_every: 500000, eval_episodes: 32}

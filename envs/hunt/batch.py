@@ -20,6 +20,7 @@ from envs.creature import CreatureModel
 from envs.world import InsectState, head_position, render_eyes, spawn
 from envs.world.canopy import spawn_canopy
 from envs.world.leaves import leaves_at, spawn_leaves
+from envs.world.prey import spawn_prey
 from envs.world.surface import spawn_waves, surface_at
 
 from . import core, layout
@@ -93,6 +94,9 @@ class HuntBatch:
                 s["leaf"][0, :len(centres)] = centres
             if w.canopy:  # then its canopy
                 s["canopy"][0, :w.n_canopy] = spawn_canopy(rng, w)
+            value, s["vel"][0] = spawn_prey(rng, w, ins.vel[0], ins.alive[0])  # then (prey kinds) its prey's
+            s["value"] = value
+            s["value_spawned"] = value[ins.alive[0]].sum()
             s["first_capture_t"] = -1
             self._noise_at[b] = NOISE_BLOCK  # a fresh episode starts a fresh block
             if self._erratic:  # the episode's noise is what the Generator draws from here on
@@ -171,8 +175,8 @@ class HuntBatch:
 
     # ------------------------------------------------------------------ views
     def terminated(self) -> np.ndarray:
-        """Every insect is caught or lost: nothing left to hunt."""
-        return self.S["left"] == 0
+        """Every insect is caught or lost (nothing left to hunt), or the creature's stamina is spent."""
+        return (self.S["left"] == 0) | (self.S["tired"] > 0)
 
     def observations(self, idx: slice | np.ndarray = slice(None)):
         """Observations of the envs ``idx`` in the configured mode (float32 / Dict for pixels)."""
@@ -202,7 +206,8 @@ class HuntBatch:
         info.update(
             captures=S["captures"].copy(), insects_spawned=S["spawned"].copy(), insects_left=S["left"].copy(),
             insects_lost=S["lost"].copy(), is_success=S["captures"] == S["spawned"], energy=S["energy"].copy(),
-            first_capture_step=S["first_capture_t"].copy(),
+            first_capture_step=S["first_capture_t"].copy(), value_caught=S["value_caught"].copy(),
+            value_spawned=S["value_spawned"].copy(), exhausted=S["tired"] > 0,
         )
         return info
 
@@ -213,5 +218,6 @@ class HuntBatch:
         info.update(captures=int(st["captures"]), insects_spawned=int(st["insects_spawned"]),
                     insects_left=int(st["insects_left"]), insects_lost=int(st["insects_lost"]),
                     is_success=st["captures"] == st["insects_spawned"], energy=st["energy"],
-                    first_capture_step=int(st["first_capture_step"]))
+                    first_capture_step=int(st["first_capture_step"]), value_caught=st["value_caught"],
+                    value_spawned=st["value_spawned"], exhausted=st["exhausted"] > 0)
         return info

@@ -15,7 +15,7 @@ import numpy as np
 from envs.creature import CreatureParams
 from envs.creature.params import N_DOF
 from envs.world import EyeParams, WorldParams, creature_params_for
-from envs.world.params import FLIGHT_SIGMAS, _is_int, _is_real
+from envs.world.params import FLIGHT_SIGMAS, MAX_INSECT_SPEED, _is_int, _is_real
 
 from .scenarios import SCENARIOS, tier_params
 
@@ -39,6 +39,7 @@ class UnknownParameterError(TypeError, ValueError):
     (what libraries such as TorchRL probe for when they try optional arguments like ``frameskip``)."""
 
 
+MAX_FATIGUE = 100.0  # 1/J: HuntConfig.fatigue, a 10 mJ stamina (one strike's work is of that order)
 ACTION_MODES = ("torque", "velocity")
 OBS_MODES = ("features", "pixels", "state", "measurements")
 REWARD_MODES = ("shaped", "sparse")
@@ -61,6 +62,9 @@ class HuntConfig:
     velocity_gain: float = 50.0  # 1/s, velocity mode's computed-torque loop
     velocity_substeps: int = 10  # velocity mode: torque recomputed every 2 ms
     strike_threshold: float = 0.02  # m of tongue out that counts as a strike
+    # stamina (the ladder's forage tier; 0: tireless): the share of the creature's stamina that one joule of
+    # actuator work spends; the episode ends (terminated) when the work done reaches 1 / fatigue
+    fatigue: float = 0.0  # 1/J
     # the reward terms, one weight w_<term> each (`REWARD_WEIGHTS`): the info key reward_<term>, the REWARD
     # record's field and the kernel's P.w_<term> all follow from the field; the term's formula is in
     # `envs.hunt.core._step_one`
@@ -126,6 +130,9 @@ class HuntConfig:
             raise ValueError(f"{n}.velocity_gain must be < 2 / (control_dt / velocity_substeps) = "
                              f"{2.0 / loop_dt:g} /s (the velocity loop, recomputed every {1e3 * loop_dt:g} ms, "
                              f"is unstable beyond), got {self.velocity_gain!r}")
+        if not (_is_real(self.fatigue) and 0 <= self.fatigue <= MAX_FATIGUE):
+            raise ValueError(f"{n}.fatigue must be in [0, {MAX_FATIGUE:g}] /J (1 / the joules of work the creature "
+                             f"can do in an episode; 0: tireless), got {self.fatigue!r}")
         if not (_is_real(self.gamma) and 0 < self.gamma <= 1):
             raise ValueError(f"{n}.gamma must be in (0, 1], got {self.gamma!r}")
         self._check_world()
@@ -154,6 +161,14 @@ class HuntConfig:
                 f"WorldParams.speed and arena_half_width: with boundary='bounce' the speed max must be <= "
                 f"2 arena_half_width / control_dt = {box / dt:g} m/s (an insect flies at most across the arena "
                 f"in one step), got speed = {w.speed!r}, arena_half_width = {w.arena_half_width!r}")
+        if w.prey_kinds and w.top_speed > MAX_INSECT_SPEED:
+            raise ValueError(f"WorldParams.large_speed: a large insect's speed, speed max x large_speed = "
+                             f"{w.top_speed:g} m/s, must be <= {MAX_INSECT_SPEED:g} m/s, got large_speed = "
+                             f"{w.large_speed!r}, speed = {w.speed!r}")
+        if w.prey_kinds and w.boundary == "bounce" and w.top_speed * dt > box:
+            raise ValueError(f"WorldParams.large_speed: with boundary='bounce', speed max x large_speed must be <= "
+                             f"2 arena_half_width / control_dt = {box / dt:g} m/s (one bounce per step), got "
+                             f"large_speed = {w.large_speed!r}, speed = {w.speed!r}")
         if w.erratic:  # erratic flight: the same, for a FLIGHT_SIGMAS-sigma velocity
             k = FLIGHT_SIGMAS
             if (w.climb_speed + k * w.flight_sigma_z) * dt > band + 1e-12:

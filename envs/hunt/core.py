@@ -62,6 +62,7 @@ PARAMS = np.dtype([
     ("n_leaves", "i8"),  # floating leaves per cell (`WorldParams.n_leaves`; 0: none)
     ("n_canopy", "i8"),  # canopy discs per cell (`WorldParams.n_canopy`; 0: an open sky)
     ("lag", "i8"),  # the eyes' latency in frames (`HuntConfig.lag_frames`; 0: they see the present)
+    ("fatigue", "f8"),  # 1/J: stamina spent per joule of work (`HuntConfig.fatigue`; 0: tireless)
     ("tau_limit", "f8", (N,)), ("velocity_limit", "f8", (N,)),  # the joint limits: the BODY record's q_lower/q_upper
 ])
 
@@ -73,7 +74,8 @@ SHAPING_TERMS = tuple(t for t in REWARD_TERMS if t != "reward_capture")  # what 
 # per-env episode statistics, in each state record's ``stats`` record (contiguous: Python reads them in one
 # call)
 STATS_RECORD = np.dtype([("captures", "f8"), ("insects_spawned", "f8"), ("insects_left", "f8"),
-                         ("insects_lost", "f8"), ("energy", "f8"), ("first_capture_step", "f8"), ("reward", "f8")])
+                         ("insects_lost", "f8"), ("energy", "f8"), ("first_capture_step", "f8"), ("reward", "f8"),
+                         ("value_caught", "f8"), ("value_spawned", "f8"), ("exhausted", "f8")])
 STATS = STATS_RECORD.names
 
 
@@ -94,6 +96,7 @@ def _write_stats(s):
     st = s.stats
     st.captures, st.insects_spawned, st.insects_left, st.insects_lost = s.captures, s.spawned, s.left, s.lost
     st.energy, st.first_capture_step, st.reward = s.energy, s.first_capture_t, s.reward
+    st.value_caught, st.value_spawned, st.exhausted = s.value_caught, s.value_spawned, s.tired
 
 
 def state_dtype(K: int, frames: int = 0) -> np.dtype:
@@ -108,6 +111,9 @@ def state_dtype(K: int, frames: int = 0) -> np.dtype:
         ("tip", "f8", (3,)), ("t", "i8"), ("spawned", "i8"), ("captures", "i8"), ("lost", "i8"),
         ("energy", "f8"), ("strike", "u1"), ("strike_caught", "u1"), ("phi", "f8"), ("first_capture_t", "i8"),
         ("left", "i8"), ("reward", "f8"), ("rew", REWARD),
+        # each insect's value (1, or a large prey's: `envs.world.prey`), the episode's sums, and the stamina
+        # spent (`HuntConfig.fatigue`)
+        ("value", "f8", (K,)), ("value_caught", "f8"), ("value_spawned", "f8"), ("tired", "u1"),
         ("stats", STATS_RECORD),
         ("alarm", "f8", (K,)), ("flee", "f8", (K, 3)),  # evasion (`envs.world.insects.evade_one`)
         ("wave", "f8", (N_WAVES, 4)),  # a wavy surface's waves this episode (`envs.world.surface.spawn_waves`)
@@ -136,7 +142,7 @@ def pack(cfg: HuntConfig) -> tuple[np.ndarray, np.ndarray]:
         "insect_height_lo": w.insect_height[0], "insect_height_hi": w.insect_height[1],
         "leave": w.boundary == "leave", "flight": flight_record(w, cfg.control_dt)[0],
         # erratic flight: 3 standard deviations of its velocity fit the scale
-        "velocity_scale": max(w.speed[1], w.climb_speed, 3.0 * w.flight_sigma, 3.0 * w.flight_sigma_z, 0.05),
+        "velocity_scale": max(w.top_speed, w.climb_speed, 3.0 * w.flight_sigma, 3.0 * w.flight_sigma_z, 0.05),
         "sparse": cfg.reward_mode == "sparse", "obs_mode": OBS_CODE[cfg.obs_mode], "water": c.has_water,
         "waves": w.waves, "wave_omega": wave_omega(w.wave_lengths), "n_leaves": w.n_leaves,
         "lag": cfg.lag_frames,
@@ -481,6 +487,15 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     if n_caught > 0 and s.captures == 0:
         s.first_capture_t = s.t + 1
     s.captures += n_caught
+    v_caught = 0.0  # the caught insects' value (all 1 without prey kinds: exactly n_caught)
+    if n_caught > 0:
+        value = s.value
+        for k in range(K):
+            if caught[k]:
+                v_caught += value[k]
+    s.value_caught += v_caught
+    if P.fatigue > 0.0 and s.energy * P.fatigue >= 1.0:  # stamina spent: the episode ends
+        s.tired = 1
     left = 0
     for k in range(K):
         left += alive[k]
@@ -501,7 +516,7 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     # HuntConfig field w_<term>, its line here; REWARD, PARAMS, the sum and the info keys follow)
     rew = s.rew
     phi_new = _potential(pos, alive, tip)
-    rew.reward_capture = P.w_capture * n_caught
+    rew.reward_capture = P.w_capture * v_caught
     rew.reward_approach = P.w_approach * (P.gamma * phi_new - s.phi)
     rew.reward_energy = -P.w_energy * e_step
     rew.reward_miss = -P.w_miss if miss else 0.0

@@ -59,18 +59,21 @@ class HuntingEnv(gym.Env):
     positions/velocities (normalized, nearest first) + proprio, for upper bounds.
 
     ## Rewards
-    +``w_capture`` per insect caught; shaping (``reward_mode="shaped"``): ``w_approach`` (gamma Phi' - Phi)
+    +``w_capture`` x the value of each insect caught (1; a large prey's ``large_value`` in the forage
+    tier); shaping (``reward_mode="shaped"``): ``w_approach`` (gamma Phi' - Phi)
     with Phi = -distance(tip, nearest live insect) in m and gamma = 1 by default, -``w_energy`` x actuator
     work (J), and -``w_miss`` per strike (tongue out past ``strike_threshold`` and back) that caught nothing.
     ``"sparse"``: captures only. Each term is in ``info``, with captures, insects_spawned, insects_left,
-    is_success and energy (J).
+    is_success, energy (J), value_caught, value_spawned (the insects' values: their counts without prey
+    kinds) and exhausted (the stamina, ``fatigue``, spent).
 
     ## Starting State
     Body at a uniform position over the arena, uniform depth in the band, jaw and tongue in and pointing
     up, at rest. Insects uniform in the arena and height band (see `envs.world`).
 
     ## Episode End
-    Terminated when no insect is left (all caught, or lost out of the arena); truncated by the registered
+    Terminated when no insect is left (all caught, or lost out of the arena) or, with ``fatigue`` > 0, when
+    the actuators' work reaches 1 / ``fatigue`` J (the forage tier's stamina); truncated by the registered
     time limit (easy 500, standard 1000, hard 1500 steps of 0.02 s).
 
     ## Arguments
@@ -135,7 +138,7 @@ class HuntingEnv(gym.Env):
         self._action[0] = action
         self._batch.step(self._action, self._rngs)
         stats = self._batch.stats[0]
-        terminated = bool(stats["insects_left"] == 0)
+        terminated = bool(stats["insects_left"] == 0 or stats["exhausted"] > 0)
         reward = float(stats["reward"])
         if self.render_mode == "human":
             self.render()

@@ -29,6 +29,10 @@ severity=0.5)``; without it, a ladder tier runs at `DEFAULT_SEVERITY`.
 * dusk (breaks 5): in dim light an eye detects an insect only while its image is at least ``detect_px``
   pixels across, so an insect is seen only within `EyeParams.sight_range` of the eye (0.24 m at severity 1):
   the hunter must search for what it cannot see.
+* forage (breaks 9, the nearest insect is the optimal one): a ``large_fraction`` of the insects are large
+  prey, worth ``large_value`` small ones, that fly ``large_speed`` times as fast (`envs.world.prey`), and the
+  creature's stamina is ``1 / fatigue`` J of actuator work: the episode ends when it is spent, so which
+  insects to chase, and how much to spend on each, matters; rows report the value caught.
 * canopy (breaks 5): foliage overhangs the pond at ``canopy_height``; an insect an eye sees against it has no
   contrast and is not detected (`envs.world.canopy`). The hiding depends on the viewpoint: the insects flicker
   in and out of each eye's view as the head moves, and the two eyes often disagree.
@@ -146,6 +150,18 @@ SCENARIOS: dict[str, dict] = {
         "mechanism": "foliage overhead: an insect seen against it has no contrast, so each eye loses it, by viewpoint",
         "severity": {
             "canopy_cover": (0.0, 0.5),  # fraction of the sky (at canopy_height) under foliage
+        },
+    },
+    "forage": {
+        "id": "AmphibianHuntForage-v1",
+        "base": "hard",
+        "breaks": "9: the nearest insect is the optimal one",
+        "mechanism": "large prey worth more that fly faster, and a stamina the actuators' work spends",
+        "severity": {
+            "large_fraction": (0.0, 0.3),  # chance that an insect is large
+            "large_value": (1.0, 5.0),  # its value, in small insects
+            "large_speed": (1.0, 1.5),  # its speed over a small one's
+            "fatigue": (0.0, 0.5),  # 1/J: stamina spent per joule of actuator work (2 J at severity 1)
         },
     },
 }

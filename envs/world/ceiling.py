@@ -112,7 +112,7 @@ class ReachModel:
                     bool(F["erratic"]), float(F["keep"]), float(F["kick"]), float(F["kick_z"]))
         # erratic flight: these speed bounds are the start's; `reachability_counts` takes each episode's from
         # its paths
-        return model.with_insect_speeds(w.speed[1], w.climb_speed)
+        return model.with_insect_speeds(w.top_speed, w.climb_speed)
 
     def with_insect_speeds(self, u: float, climb: float) -> ReachModel:
         """This model for insects flying at most ``u`` m/s horizontally and ``climb`` m/s vertically: the box
@@ -279,10 +279,15 @@ def _path_speeds(pos, vel, alive, steps, F, noise, out):
 
 
 @numba.njit(cache=True)
-def _bound_one(pos0, vel0, alive0, head0, P, F, noise, out):
-    """One episode: out = (insects spawned, the most any agent catches, those catchable one at a time)."""
+def _bound_one(pos0, vel0, alive0, value0, head0, P, F, noise, out, vout):
+    """One episode: out = (insects spawned, the most any agent catches, those catchable one at a time), vout
+    = (their value, the most value any agent catches) with value0 (K,) each insect's value."""
     idx = _live(alive0)
     n = idx.shape[0]
+    value = np.empty(n)
+    for i in range(n):
+        value[i] = value0[idx[i]]
+    vout[0] = value.sum()
     reach = P.reach
     steps, sub, M = P.steps, P.substeps, P.bins
     start, velo, end = _paths(pos0, vel0, idx, steps, F, noise)
@@ -296,6 +301,7 @@ def _bound_one(pos0, vel0, alive0, head0, P, F, noise, out):
     out[0] = n
     # alone: each insect from the start
     alone = 0
+    alone_value = 0.0
     first = np.full((n, M), NEVER, dtype=np.int64)
     for i in range(n):
         ok = False
@@ -304,19 +310,26 @@ def _bound_one(pos0, vel0, alive0, head0, P, F, noise, out):
                                     -reach + (b + 1) * width, P, box)
             ok = ok or first[i, b] < NEVER
         alone += ok
+        if ok:
+            alone_value += value[i]
     out[2] = alone
     if n > MAX_EXACT:
         out[1] = alone
+        vout[1] = alone_value
         return
     T = np.full((1 << n, n, M), NEVER, dtype=np.int64)
     for i in range(n):
         for b in range(M):
             T[1 << i, i, b] = first[i, b]
     best = 0
+    best_value = 0.0
     for S in range(1, 1 << n):
         count = 0
+        set_value = 0.0
         for i in range(n):
             count += (S >> i) & 1
+            if (S >> i) & 1:
+                set_value += value[i]
         for j in range(n):
             if not (S >> j) & 1:
                 continue
@@ -325,6 +338,7 @@ def _bound_one(pos0, vel0, alive0, head0, P, F, noise, out):
                 if g0 >= NEVER:
                     continue
                 best = max(best, count)
+                best_value = max(best_value, set_value)
                 _box(start, velo, g0, j, sub, P.dt / sub, reach, P.head_z, -reach + b * width,
                      -reach + (b + 1) * width, P.half_y, P.drift * P.dt / sub, src)
                 for i in range(n):
@@ -337,12 +351,13 @@ def _bound_one(pos0, vel0, alive0, head0, P, F, noise, out):
                         if g < T[S2, i, b2]:
                             T[S2, i, b2] = g
     out[1] = best
+    vout[1] = best_value
 
 
 @numba.njit(cache=True, parallel=True)
-def _bound_batch(pos, vel, alive, head, P, F, noise, out):
+def _bound_batch(pos, vel, alive, value, head, P, F, noise, out, vout):
     for e in numba.prange(pos.shape[0]):  # F[0] inside the loop: numba's parfors pass no record across
-        _bound_one(pos[e], vel[e], alive[e], head[e], P[e], F[0], noise[e], out[e])
+        _bound_one(pos[e], vel[e], alive[e], value[e], head[e], P[e], F[0], noise[e], out[e], vout[e])
 
 
 def reachability_counts(model: ReachModel, pos: np.ndarray, vel: np.ndarray, alive: np.ndarray,
@@ -350,6 +365,24 @@ def reachability_counts(model: ReachModel, pos: np.ndarray, vel: np.ndarray, ali
     """(E, 3) int: per episode the insects spawned, the most any agent could catch, and those catchable one
     at a time, from the episodes' first states: insect pos, vel (E, K, 3), alive (E, K), head (E, 2 or 3) m
     (`envs.world.head_position` of the start pose).
+
+    With erratic flight (``model.erratic``) ``flight_noise`` (E, >= model.steps, K, 3) is required: the
+    standard normals the env's insects fly on in steps 1, 2, ... (`envs.hunt.batch.HuntBatch.flight_noise`);
+    each episode's box drift and jump then come from the fastest velocities of its paths."""
+    return _reachability(model, pos, vel, alive, head, None, flight_noise)[0]
+
+
+def reachability_values(model: ReachModel, pos: np.ndarray, vel: np.ndarray, alive: np.ndarray,
+                        head: np.ndarray, value: np.ndarray, flight_noise: np.ndarray | None = None) -> np.ndarray:
+    """(E, 2) float: per episode the value of the insects spawned and the most value any agent could catch
+    (the same program as `reachability_counts`, each set of insects worth the sum of ``value`` (E, K), each
+    insect's: the forage tier's prey kinds; all ones give the counts)."""
+    return _reachability(model, pos, vel, alive, head, value, flight_noise)[1]
+
+
+def _reachability(model: ReachModel, pos: np.ndarray, vel: np.ndarray, alive: np.ndarray, head: np.ndarray,
+                  value: np.ndarray | None, flight_noise: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """(counts (E, 3) int, values (E, 2) float): `reachability_counts` and `reachability_values`.
 
     With erratic flight (``model.erratic``) ``flight_noise`` (E, >= model.steps, K, 3) is required: the
     standard normals the env's insects fly on in steps 1, 2, ... (`envs.hunt.batch.HuntBatch.flight_noise`);
@@ -376,9 +409,13 @@ def reachability_counts(model: ReachModel, pos: np.ndarray, vel: np.ndarray, ali
     else:  # straight flight: the draws are not needed
         noise = np.zeros((E, 0, K, 3))
         P = np.repeat(model.params(), E)
+    value = np.ones((E, K)) if value is None else np.ascontiguousarray(value, dtype=np.float64)
+    if value.shape != (E, K) or not (np.isfinite(value).all() and (value >= 0).all()):
+        raise ValueError(f"value must be ({E}, {K}) finite numbers >= 0 (each insect's value), got shape {value.shape}")
     out = np.zeros((E, 3), dtype=np.int64)
-    _bound_batch(pos, vel, alive, head, P, F, noise, out)
-    return out
+    vout = np.zeros((E, 2))
+    _bound_batch(pos, vel, alive, value, head, P, F, noise, out, vout)
+    return out, vout
 
 
 def reachability_bound(model: ReachModel, pos: np.ndarray, vel: np.ndarray, alive: np.ndarray,

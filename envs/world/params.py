@@ -51,6 +51,7 @@ MAX_LEAVES = 64  # leaf discs per cell: the state record's slots
 CANOPY_CELL = 2.0  # m: the period of the canopy's pattern overhead (`envs.world.canopy`)
 MAX_CANOPY = 64  # canopy discs per cell: the state record's slots
 MAX_CANOPY_COVER = 0.6  # WorldParams.canopy_cover
+MAX_PREY_VALUE = 100.0  # WorldParams.large_value and large_speed: a dragonfly over a midge is of this order
 MAX_CANOPY_HEIGHT = 30.0  # m: WorldParams.canopy_height, a tall tree
 N_WAVES = 3  # plane waves on a wavy surface (`envs.world.surface`): wave_lengths holds one each
 MAX_IMAGE_SIZE = 512  # px across the rendered eye images (pixels observation: 2 x S x S bytes)
@@ -185,6 +186,12 @@ class WorldParams:
     canopy_cover: float = 0.0  # fraction of the sky (at canopy_height) under foliage
     canopy_radius: float = 0.15  # m: a cluster of leaves 30 cm across
     canopy_height: float = 1.5  # m above the water: branches overhanging a pond
+    # two kinds of prey (`envs.world.prey`, the ladder's forage tier; 0 fraction: every insect alike,
+    # assumption 9's "the nearest insect is the optimal one"): a large insect is worth large_value small ones
+    # and flies large_speed times as fast (horizontally)
+    large_fraction: float = 0.0  # chance that an insect is large
+    large_value: float = 1.0  # a large insect's value, in small insects
+    large_speed: float = 1.0  # its horizontal speed over the small insects' (drawn from ``speed``)
     boundary: str = "bounce"  # "bounce" off the arena walls, or "leave" (the insect is lost)
     capture_radius: float = 0.01  # m, tongue tip to insect centre for a catch (assumption 4)
     insect_radius: float = 0.004  # m, body radius of an insect (sets its blob size in the images)
@@ -195,7 +202,7 @@ class WorldParams:
                      "insect_radius", "flight_sigma", "flight_sigma_z", "flight_rate", "evade_distance",
                      "evade_closing", "evade_latency", "evade_speed", "evade_time", "wave_slope",
                      "leaf_cover", "leaf_radius", "leaf_drift", "canopy_cover", "canopy_radius",
-                     "canopy_height"):
+                     "canopy_height", "large_fraction", "large_value", "large_speed"):
             v = getattr(self, name)
             _check(n, name, _is_real(v), v, "must be a finite number")
         _check(n, "n_water", 1.0 <= self.n_water <= MAX_N_WATER, self.n_water,
@@ -266,6 +273,12 @@ class WorldParams:
         _check(n, "leaf_cover", self.n_leaves <= MAX_LEAVES, self.leaf_cover,
                f"with leaf_radius = {self.leaf_radius:g} m needs {self.n_leaves} leaves per {LEAF_CELL:g} m cell, more "
                f"than the {MAX_LEAVES} the state holds (larger leaves, or less cover)")
+        _check(n, "large_fraction", 0 <= self.large_fraction <= 1, self.large_fraction,
+               "must be in [0, 1] (the chance that an insect is large)")
+        _check(n, "large_value", 1 <= self.large_value <= MAX_PREY_VALUE, self.large_value,
+               f"must be in [1, {MAX_PREY_VALUE:g}] (a large insect's value, in small insects)")
+        _check(n, "large_speed", 1 <= self.large_speed <= MAX_PREY_VALUE, self.large_speed,
+               f"must be in [1, {MAX_PREY_VALUE:g}] (a large insect's speed over a small one's)")
         if self.canopy:  # (inert under an open sky, whatever the insects' heights)
             _check(n, "canopy_height", self.insect_height[1] < self.canopy_height <= MAX_CANOPY_HEIGHT,
                    self.canopy_height, f"must be above the insects' height band ({self.insect_height[1]:g} m) and "
@@ -298,6 +311,16 @@ class WorldParams:
         if not self.canopy:
             return 0
         return max(1, round(-math.log1p(-self.canopy_cover) * CANOPY_CELL**2 / (math.pi * self.canopy_radius**2)))
+
+    @property
+    def top_speed(self) -> float:
+        """m/s: the fastest horizontal speed an insect is spawned with (a large insect's, with prey kinds)."""
+        return self.speed[1] * (self.large_speed if self.prey_kinds else 1.0)
+
+    @property
+    def prey_kinds(self) -> bool:
+        """Some insects are large prey (the ladder's forage tier): the insects' values differ."""
+        return self.large_fraction > 0
 
     @property
     def canopy(self) -> bool:

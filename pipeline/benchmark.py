@@ -1,0 +1,305 @@
+"""The benchmark's results (issue 15): each tier's learned runs against its ceilings and its best classical hunter.
+
+`build_results(sweep_dirs)` evaluates, on every tier a sweep trained on, the same held-out episodes (the
+sweep file's evaluation: 200 episodes from seed 10000 for configs/sweeps/benchmark-*.yaml) for
+
+* the references: the reachability bound (`envs.world.ceiling`), the privileged `OracleAgent`, the tier's
+  best classical hunter (`pipeline.evaluation.BEST_CLASSICAL`, chosen on training seeds) and random;
+* every finished trial's final model (one row per configuration and tier, pooling its training seeds).
+
+A tier's **score** is the capture rate, or the value rate where its insects' values differ (the forage tier);
+"normalized" divides by the reachability bound of the same episodes. A learned row gives per-seed scores,
+their IQM with a 95 % stratified bootstrap interval over seeds (rliable; one task), and the probability of
+improvement over the best classical hunter: the share of runs whose score beats the classical hunter's on the
+same episodes (ties count half: rliable's P(X > Y) against the one score of a deterministic agent), with a
+bootstrap interval over runs. The verdict per tier: learning **beats** the classical hunter where that
+interval lies above 0.5, **loses** where it lies below, **ties** otherwise; "by" is the difference of the
+IQM normalized score and the classical hunter's normalized score, in fractions of the ceiling.
+
+`write_results(results, out)` writes ``benchmark.json``, ``benchmark.md`` and ``benchmark_profile.png`` (a
+performance profile over all tiers: the share of runs, each tier weighted equally, whose normalized score
+exceeds tau). `python evaluate.py --benchmark runs/sweeps/benchmark-ppo [more sweep dirs] --out results`.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.errors import ConfigError
+from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS
+
+from .evaluation import BEST_CLASSICAL, TIER_OF, evaluate_agent, parse_agents
+from .stats import iqm, stratified_bootstrap_ci
+from .sweep import read_events
+from .sweep_report import load_results
+
+REFERENCES = ("oracle", "classical", "random")  # "classical": the tier's BEST_CLASSICAL
+
+
+def tier_severity(env_id: str, env_kwargs: dict[str, Any] | None = None) -> float | None:
+    """The severity an env id runs at with these keywords: a ladder tier's (default `DEFAULT_SEVERITY`), None
+    on a base tier."""
+    tier = TIER_OF[env_id]
+    if tier not in LADDER:
+        return None
+    return float((env_kwargs or {}).get("severity", DEFAULT_SEVERITY))
+
+
+def has_values(env_id: str) -> bool:
+    """Whether the tier's insects differ in value (its score is then the value rate)."""
+    tier = SCENARIOS[TIER_OF[env_id]]
+    return "large_fraction" in tier.get("severity", {}) or tier["params"].get("large_fraction", 0) > 0
+
+
+def _score(row: dict[str, Any], env_id: str) -> tuple[float, float | None]:
+    """(score, normalized score) of an evaluation row: value figures on a valued tier, capture figures else."""
+    if has_values(env_id):
+        return row["value_rate"], row["normalized_value_rate"]
+    return row["capture_rate"], row["normalized_capture_rate"]
+
+
+def wall_clock_s(run_dir: Path) -> float:
+    """Seconds a trial trained, summed over its attempts (each start to its end line in attempts.jsonl)."""
+    total, start = 0.0, None
+    for e in read_events(run_dir):
+        if e.get("event") == "start":
+            start = e.get("time")
+        elif start is not None and e.get("time") is not None:
+            total += float(e["time"]) - float(start)
+            start = None
+    return total
+
+
+def probability_of_improvement(scores: np.ndarray, reference: float, reps: int = 5000,
+                               seed: int = 0) -> list[float]:
+    """[P, low, high]: the share of runs scoring above ``reference`` (ties count half), with a 95 % percentile
+    bootstrap over runs."""
+    scores = np.asarray(scores, dtype=float)
+
+    def share(tasks):
+        x = np.asarray(tasks[0])
+        return ((x > reference) + 0.5 * (x == reference)).mean(axis=-1)
+
+    return list(stratified_bootstrap_ci([scores], share, reps, seed))
+
+
+def _reference_row(name: str, env_id: str, episodes: int, seed: int) -> dict[str, Any]:
+    agent = BEST_CLASSICAL[TIER_OF[env_id]] if name == "classical" else name
+    (spec,) = parse_agents(agent)
+    row = evaluate_agent(spec, env_id, episodes, seed)
+    score, norm = _score(row, env_id)
+    return {"agent": name, "agent_spec": agent, "kind": "reference", "env": env_id,
+            "severity": tier_severity(env_id), "seeds": None, "episodes": episodes, "eval_seed": seed,
+            "score": "value_rate" if has_values(env_id) else "capture_rate",
+            "capture_rate": row["capture_rate"], "capture_rate_ci95": row["capture_rate_ci95"],
+            "normalized_capture_rate": row["normalized_capture_rate"],
+            "normalized_capture_rate_ci95": row["normalized_capture_rate_ci95"],
+            "value_rate": row["value_rate"], "normalized_value_rate": row["normalized_value_rate"],
+            "score_value": score, "normalized_score": norm, "reachability_bound": row["reachability_bound"],
+            "mean_time_to_first_capture_s": row["mean_time_to_first_capture_s"], "mean_energy_j": row["mean_energy"],
+            "env_steps": None, "wall_clock_s": None}
+
+
+def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None) -> list[dict[str, Any]]:
+    """Each finished trial of a sweep dir evaluated on the held-out episodes."""
+    summary = load_results(sweep_dir)
+    episodes = episodes or summary["evaluation"]["episodes"]
+    seed = summary["evaluation"]["seed"] if seed is None else seed
+    runs = []
+    for t in summary["trials"]:
+        run_dir = sweep_dir / t["run_dir"]
+        if (run_dir / "model.zip").is_file() and t["status"] != "done":
+            from .sweep import trial_status
+
+            t = {**t, **trial_status(run_dir)}
+        if t["status"] != "done":
+            continue
+        (spec,) = parse_agents(f"{t['algo']}={run_dir / 'model.zip'}")
+        row = evaluate_agent(spec, t["env"], episodes, seed)
+        score, norm = _score(row, t["env"])
+        runs.append({"sweep": summary["sweep"], "configuration": t["configuration"], "algo": t["algo"],
+                     "env": t["env"], "seed": t["seed"], "severity": tier_severity(t["env"], spec.env_kwargs),
+                     "env_kwargs": spec.env_kwargs, "episodes": episodes, "eval_seed": seed, "score_value": score,
+                     "normalized_score": norm, "capture_rate": row["capture_rate"],
+                     "normalized_capture_rate": row["normalized_capture_rate"], "value_rate": row["value_rate"],
+                     "normalized_value_rate": row["normalized_value_rate"],
+                     "mean_time_to_first_capture_s": row["mean_time_to_first_capture_s"],
+                     "mean_energy_j": row["mean_energy"], "env_steps": int(t["timesteps"]),
+                     "wall_clock_s": round(wall_clock_s(run_dir), 1)})
+    return runs
+
+
+def _ci(x: np.ndarray, reps: int, seed: int) -> list[float]:
+    return list(stratified_bootstrap_ci([x], iqm, reps, seed))
+
+
+def _learned_row(label: str, runs: list[dict[str, Any]], classical: dict[str, Any] | None, reps: int,
+                 seed: int) -> dict[str, Any]:
+    r0 = runs[0]
+    score = np.array([r["score_value"] for r in runs])
+    capture = np.array([r["capture_rate"] for r in runs])
+    norm = [r["normalized_score"] for r in runs]
+    ncap = [r["normalized_capture_rate"] for r in runs]
+    row = {"agent": label, "algo": r0["algo"], "kind": "learned", "env": r0["env"], "severity": r0["severity"],
+           "env_kwargs": r0["env_kwargs"], "seeds": [r["seed"] for r in runs], "episodes": r0["episodes"],
+           "eval_seed": r0["eval_seed"], "score": "value_rate" if has_values(r0["env"]) else "capture_rate",
+           "per_seed_score": [round(float(s), 4) for s in score],
+           "capture_rate": float(iqm([capture])), "capture_rate_ci95": _ci(capture, reps, seed)[1:],
+           "per_seed_capture_rate": [round(float(s), 4) for s in capture],
+           "score_value": float(iqm([score])), "score_ci95": _ci(score, reps, seed)[1:],
+           "normalized_score": None, "normalized_score_ci95": None,
+           "normalized_capture_rate": None, "normalized_capture_rate_ci95": None,
+           "probability_of_improvement": None, "probability_of_improvement_ci95": None,
+           "mean_time_to_first_capture_s": _mean([r["mean_time_to_first_capture_s"] for r in runs]),
+           "mean_energy_j": float(np.mean([r["mean_energy_j"] for r in runs])),
+           "env_steps": int(np.mean([r["env_steps"] for r in runs])),
+           "wall_clock_s": round(float(np.mean([r["wall_clock_s"] for r in runs])), 1)}
+    if all(n is not None for n in norm):
+        n = np.array(norm, dtype=float)
+        ci = _ci(n, reps, seed)
+        row.update(normalized_score=ci[0], normalized_score_ci95=ci[1:],
+                   per_seed_normalized_score=[round(float(s), 4) for s in n])
+        ci = _ci(np.array(ncap, dtype=float), reps, seed)
+        row.update(normalized_capture_rate=ci[0], normalized_capture_rate_ci95=ci[1:])
+    if classical is not None:
+        p = probability_of_improvement(score, classical["score_value"], reps, seed)
+        row.update(probability_of_improvement=p[0], probability_of_improvement_ci95=p[1:],
+                   versus=classical["agent_spec"])
+    return row
+
+
+def _mean(values: list[float | None]) -> float | None:
+    v = [x for x in values if x is not None]
+    return float(np.mean(v)) if v else None
+
+
+def verdict(learned: dict[str, Any], classical: dict[str, Any]) -> str:
+    """'beats', 'ties' or 'loses' (the probability of improvement's interval against 0.5), and by how much of
+    the ceiling (normalized scores)."""
+    lo, hi = learned["probability_of_improvement_ci95"]
+    word = "beats" if lo > 0.5 else ("loses to" if hi < 0.5 else "ties")
+    if learned["normalized_score"] is None or classical["normalized_score"] is None:
+        by = learned["score_value"] - classical["score_value"]
+        return f"{learned['agent']} {word} {classical['agent_spec']} ({by:+.3f} of the score; no bound)"
+    by = learned["normalized_score"] - classical["normalized_score"]
+    return f"{learned['agent']} {word} {classical['agent_spec']} ({by:+.3f} of the ceiling)"
+
+
+def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int | None = None,
+                  reps: int = 5000) -> dict[str, Any]:
+    if not sweep_dirs:
+        raise ConfigError("--benchmark needs at least one sweep dir")
+    runs: list[dict[str, Any]] = []
+    for d in sweep_dirs:
+        runs += _run_rows(Path(d), episodes, seed)
+    if not runs:
+        raise ConfigError(f"no finished trials in {', '.join(str(d) for d in sweep_dirs)}")
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    for r in runs:
+        groups[(r["env"], r["configuration"])].append(r)
+    rows, verdicts = [], []
+    for env_id in dict.fromkeys(r["env"] for r in runs):
+        first = next(r for r in runs if r["env"] == env_id)
+        refs = {name: _reference_row(name, env_id, first["episodes"], first["eval_seed"]) for name in REFERENCES}
+        rows += refs.values()
+        for (e, label), group in groups.items():
+            if e != env_id:
+                continue
+            row = _learned_row(label, sorted(group, key=lambda r: r["seed"]), refs["classical"], reps,
+                               first["eval_seed"])
+            rows.append(row)
+            verdicts.append({"env": env_id, "agent": label, "verdict": verdict(row, refs["classical"])})
+    return {"episodes": runs[0]["episodes"], "eval_seed": runs[0]["eval_seed"], "bootstrap_reps": reps,
+            "sweeps": [str(d) for d in sweep_dirs], "rows": rows, "verdicts": verdicts, "runs": runs,
+            "total_env_steps": int(sum(r["env_steps"] for r in runs)),
+            "total_wall_clock_s": round(sum(r["wall_clock_s"] for r in runs), 1)}
+
+
+def _f(x: float | None) -> str:
+    return "-" if x is None else f"{x:.3f}"
+
+
+def _fci(x: float | None, ci: list[float] | None) -> str:
+    return "-" if x is None else (f"{x:.3f}" if not ci else f"{x:.3f} [{ci[0]:.3f}, {ci[1]:.3f}]")
+
+
+def markdown(results: dict[str, Any]) -> str:
+    lines = ["# Benchmark results", "",
+             f"{results['episodes']} held-out episodes per agent and tier (seeds {results['eval_seed']}+, the same "
+             "episodes for every agent). Score: the capture rate, or the value rate on the forage tier; "
+             "normalized: over the reachability bound of the same episodes. Learned rows: IQM over training "
+             f"seeds, 95 % stratified bootstrap intervals ({results['bootstrap_reps']} resamples); P(> classical): "
+             "the share of runs beating the tier's best classical hunter (ties half). References: one "
+             "deterministic agent, 95 % bootstrap over episodes. Generated by `python evaluate.py --benchmark "
+             + " ".join(results["sweeps"]) + "`.", "",
+             "| tier | severity | agent | seeds | score | normalized | capture rate | P(> classical) | "
+             "1st catch (s) | energy (J) | env steps / run | wall-clock / run (s) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in results["rows"]:
+        tier = TIER_OF[r["env"]]
+        sev = "-" if r["severity"] is None else f"{r['severity']:g}"
+        name = r["agent"] if r["kind"] == "learned" else f"{r['agent']} (`{r['agent_spec']}`)"
+        seeds = "-" if r["seeds"] is None else str(len(r["seeds"]))
+        score = _fci(r["score_value"], r.get("score_ci95"))
+        norm = _fci(r["normalized_score"], r.get("normalized_score_ci95"))
+        poi = _fci(r.get("probability_of_improvement"), r.get("probability_of_improvement_ci95"))
+        steps = "-" if r["env_steps"] is None else f"{r['env_steps']:,}"
+        wall = "-" if r["wall_clock_s"] is None else f"{r['wall_clock_s']:,.0f}"
+        lines.append(f"| {tier} | {sev} | {name} | {seeds} | {score} | {norm} | {_f(r['capture_rate'])} | {poi} | "
+                     f"{_f(r['mean_time_to_first_capture_s'])} | {_f(r['mean_energy_j'])} | {steps} | {wall} |")
+    lines += ["", "## Per tier", ""] + [f"- {TIER_OF[v['env']]}: {v['verdict']}" for v in results["verdicts"]]
+    lines += ["", "## Per-seed scores", "", "| tier | agent | seeds | scores | normalized |",
+              "| --- | --- | --- | --- | --- |"]
+    for r in results["rows"]:
+        if r["kind"] == "learned":
+            norm = ", ".join(f"{x:.3f}" for x in r.get("per_seed_normalized_score", []))
+            lines.append(f"| {TIER_OF[r['env']]} | {r['agent']} | {', '.join(map(str, r['seeds']))} | "
+                         f"{', '.join(f'{x:.3f}' for x in r['per_seed_score'])} | {norm or '-'} |")
+    lines += ["", f"Compute: {results['total_env_steps']:,} env steps, {results['total_wall_clock_s'] / 3600:.1f} h of "
+              "training wall-clock summed over runs.", "", "![performance profile](benchmark_profile.png)"]
+    return "\n".join(lines) + "\n"
+
+
+def performance_profile(results: dict[str, Any], taus: np.ndarray) -> dict[str, np.ndarray]:
+    """Per agent: the share of runs (each tier weighted equally) whose normalized score exceeds each tau;
+    references count as one run per tier. Tiers without a bound are left out."""
+    by_agent: dict[str, list[np.ndarray]] = defaultdict(list)
+    for r in results["rows"]:
+        if r["normalized_score"] is None:
+            continue
+        scores = np.array(r.get("per_seed_normalized_score", [r["normalized_score"]]), dtype=float)
+        by_agent[r["agent"]].append((scores[None, :] > taus[:, None]).mean(axis=1))
+    return {a: np.mean(v, axis=0) for a, v in by_agent.items()}
+
+
+def plot_profile(results: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    taus = np.linspace(0.0, 1.05, 106)
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    for agent, share in performance_profile(results, taus).items():
+        ax.plot(taus, share, label=agent, lw=2 if agent not in REFERENCES else 1.2,
+                ls="-" if agent not in REFERENCES else "--")
+    ax.set_xlabel("normalized score tau (over the reachability bound)")
+    ax.set_ylabel("fraction of runs with score > tau")
+    ax.set_ylim(-0.02, 1.02)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_results(results: dict[str, Any], out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "benchmark.json").write_text(json.dumps(results, indent=2))
+    (out / "benchmark.md").write_text(markdown(results))
+    plot_profile(results, out / "benchmark_profile.png")
