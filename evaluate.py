@@ -82,8 +82,24 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
     missing = [d for d in dirs if not d.is_dir()]
     if missing:
         raise ConfigError(f"--benchmark: not a sweep dir: {missing[0]}")
-    results = build_results(dirs, args.episodes, args.seed)
+    severities = None
+    if args.robustness is not None:
+        try:
+            severities = [float(x) for x in args.robustness.split(",") if x.strip()]
+        except ValueError:
+            severities = []
+        if not severities or not all(0.0 <= x <= 1.0 for x in severities):
+            raise ConfigError(f"--robustness must be severities in [0, 1], comma-separated, got {args.robustness!r}")
+    if args.robustness_episodes < 1:
+        raise ConfigError(f"--robustness-episodes must be >= 1, got {args.robustness_episodes}")
+    results = build_results(dirs, args.episodes, args.seed, severities=severities,
+                            robustness_episodes=args.robustness_episodes)
     out = Path(args.out or "results")
+    if args.export_models is not None:
+        from pipeline.benchmark import export_reference_models
+
+        for path in export_reference_models(results, Path(args.export_models)):
+            print(f"reference model: {path}")
     write_results(results, out)
     for v in results["verdicts"]:
         print(v["verdict"], f"({v['env']})")
@@ -117,6 +133,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--benchmark", nargs="+", default=None, metavar="SWEEP_DIR",
                     help="the benchmark's results (results/benchmark.json, .md): every finished trial of these sweep "
                          "dirs against the oracle, the bound, each tier's best classical hunter and random")
+    ap.add_argument("--robustness", default=None, metavar="SEVERITIES",
+                    help="with --benchmark: robustness curves at these severities (e.g. 0,0.5,1): the references "
+                         "and the runs trained on each ladder tier or its base tier, evaluated over the severities")
+    ap.add_argument("--robustness-episodes", type=int, default=100, help="episodes per robustness point")
+    ap.add_argument("--export-models", default=None, metavar="DIR",
+                    help="with --benchmark: copy each configuration's median-seed run per tier into DIR (models/) "
+                         "as CONFIGURATION-TIER.zip with its normalization stats, config and logs")
     args = ap.parse_args(argv)
     from agents.errors import ConfigError
     from pipeline.evaluation import evaluate_agent, headline_table, parse_agents, write_report, write_video
@@ -129,9 +152,12 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--seed must be in [0, 2**32 - 1 - episodes], got {args.seed}")
         if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
             raise ConfigError(f"--out {args.out} is a file, not a folder")
+        if args.benchmark is None and (args.robustness is not None or args.export_models is not None):
+            raise ConfigError(f"{'--robustness' if args.robustness is not None else '--export-models'} only "
+                              "applies with --benchmark")
         if args.benchmark is not None:
             if args.sweep is not None or args.video or args.env_kwargs or args.agents is not None or args.env:
-                raise ConfigError("--benchmark takes only --episodes, --seed and --out")
+                raise ConfigError("--benchmark takes only --episodes, --seed, --out, --robustness and --export-models")
             return evaluate_benchmark_cli(args)
         if args.sweep is not None:
             if args.video or args.env_kwargs:

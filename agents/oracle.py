@@ -117,9 +117,19 @@ def _exit_time(x, v, a):
 
 
 @numba.njit(cache=True)
+def _same_value(c1, c2):
+    """Two plans' values are equal: within a relative 1e-9, since sums of the same values in another order
+    may differ in the last bit (counts, sums of ones, are exact)."""
+    return abs(c1 - c2) <= 1e-9 * max(1.0, abs(c2))
+
+
+@numba.njit(cache=True)
 def _better(c1, m1, s1, c2, m2, s2):
-    """Plan 1 (c1 catches, m1 s of safety, catch times summing to s1) beats plan 2."""
-    return c1 > c2 or (c1 == c2 and (m1 > m2 or (m1 == m2 and s1 < s2)))
+    """Plan 1 (c1 value caught: catches where every insect is worth 1, m1 s of safety, catch times summing to
+    s1) beats plan 2."""
+    if not _same_value(c1, c2):
+        return c1 > c2
+    return m1 > m2 or (m1 == m2 and s1 < s2)
 
 
 @numba.njit(cache=True)
@@ -212,8 +222,8 @@ def _plan_one(pos, vel, alive, value, hx, hy, remaining, cur, keep, order, speed
             best = i
     if best < 0:
         return idx[fallback]
-    if cur_i >= 0 and first_count[cur_i] == first_count[best] and first_min[cur_i] >= first_min[best] - keep \
-            and first_sum[cur_i] <= first_sum[best] + keep:
+    if cur_i >= 0 and _same_value(first_count[cur_i], first_count[best]) \
+            and first_min[cur_i] >= first_min[best] - keep and first_sum[cur_i] <= first_sum[best] + keep:
         return cur
     return idx[best]
 

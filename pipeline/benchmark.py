@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from agents.errors import ConfigError
+from envs.hunt import HuntConfig
 from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS
 
 from .evaluation import BEST_CLASSICAL, TIER_OF, evaluate_agent, parse_agents
@@ -39,6 +40,14 @@ from .sweep import read_events
 from .sweep_report import load_results
 
 REFERENCES = ("oracle", "classical", "random")  # "classical": the tier's BEST_CLASSICAL
+MODE_KEYS = ("obs_mode", "action_mode", "reward_mode")  # env keywords that leave the world (the episodes) alone
+MIN_SEEDS_FOR_VERDICT = 3  # fewer runs give no interval worth a verdict
+
+
+def world_kwargs(env_kwargs: dict[str, Any] | None) -> dict[str, Any]:
+    """The env keywords that change the world (severity, say), not how an agent sees or drives it: the
+    references play a run's episodes with these."""
+    return {k: v for k, v in (env_kwargs or {}).items() if k not in MODE_KEYS}
 
 
 def tier_severity(env_id: str, env_kwargs: dict[str, Any] | None = None) -> float | None:
@@ -50,17 +59,24 @@ def tier_severity(env_id: str, env_kwargs: dict[str, Any] | None = None) -> floa
     return float((env_kwargs or {}).get("severity", DEFAULT_SEVERITY))
 
 
-def has_values(env_id: str) -> bool:
-    """Whether the tier's insects differ in value (its score is then the value rate)."""
-    tier = SCENARIOS[TIER_OF[env_id]]
-    return "large_fraction" in tier.get("severity", {}) or tier["params"].get("large_fraction", 0) > 0
+def has_values(env_id: str, world: dict[str, Any] | None = None) -> bool:
+    """Whether the tier's insects differ in value with these world keywords (its score is then the value
+    rate)."""
+    return HuntConfig.from_kwargs(TIER_OF[env_id], **(world or {})).world.prey_kinds
 
 
-def _score(row: dict[str, Any], env_id: str) -> tuple[float, float | None]:
+def _score(row: dict[str, Any], env_id: str, world: dict[str, Any] | None = None) -> tuple[float, float | None]:
     """(score, normalized score) of an evaluation row: value figures on a valued tier, capture figures else."""
-    if has_values(env_id):
+    if has_values(env_id, world):
         return row["value_rate"], row["normalized_value_rate"]
     return row["capture_rate"], row["normalized_capture_rate"]
+
+
+def _score_cis(row: dict[str, Any], env_id: str, world: dict[str, Any] | None) -> tuple[list, list]:
+    """The 95 % intervals (over episodes) of `_score`'s two figures."""
+    if has_values(env_id, world):
+        return row["value_rate_ci95"], row["normalized_value_rate_ci95"]
+    return row["capture_rate_ci95"], row["normalized_capture_rate_ci95"]
 
 
 def wall_clock_s(run_dir: Path) -> float:
@@ -88,14 +104,16 @@ def probability_of_improvement(scores: np.ndarray, reference: float, reps: int =
     return list(stratified_bootstrap_ci([scores], share, reps, seed))
 
 
-def _reference_row(name: str, env_id: str, episodes: int, seed: int) -> dict[str, Any]:
+def _reference_row(name: str, env_id: str, episodes: int, seed: int, world: dict[str, Any]) -> dict[str, Any]:
     agent = BEST_CLASSICAL[TIER_OF[env_id]] if name == "classical" else name
     (spec,) = parse_agents(agent)
-    row = evaluate_agent(spec, env_id, episodes, seed)
-    score, norm = _score(row, env_id)
-    return {"agent": name, "agent_spec": agent, "kind": "reference", "env": env_id,
-            "severity": tier_severity(env_id), "seeds": None, "episodes": episodes, "eval_seed": seed,
-            "score": "value_rate" if has_values(env_id) else "capture_rate",
+    row = evaluate_agent(spec, env_id, episodes, seed, world)
+    score, norm = _score(row, env_id, world)
+    score_ci, norm_ci = _score_cis(row, env_id, world)
+    return {"agent": name, "agent_spec": agent, "kind": "reference", "env": env_id, "world_kwargs": world,
+            "severity": tier_severity(env_id, world), "seeds": None, "episodes": episodes, "eval_seed": seed,
+            "score": "value_rate" if has_values(env_id, world) else "capture_rate",
+            "score_ci95": score_ci, "normalized_score_ci95": None if norm is None else norm_ci,
             "capture_rate": row["capture_rate"], "capture_rate_ci95": row["capture_rate_ci95"],
             "normalized_capture_rate": row["normalized_capture_rate"],
             "normalized_capture_rate_ci95": row["normalized_capture_rate_ci95"],
@@ -121,8 +139,10 @@ def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None) -> list[d
             continue
         (spec,) = parse_agents(f"{t['algo']}={run_dir / 'model.zip'}")
         row = evaluate_agent(spec, t["env"], episodes, seed)
-        score, norm = _score(row, t["env"])
+        world = world_kwargs(spec.env_kwargs)
+        score, norm = _score(row, t["env"], world)
         runs.append({"sweep": summary["sweep"], "configuration": t["configuration"], "algo": t["algo"],
+                     "model": str(run_dir / "model.zip"), "world_kwargs": world,
                      "env": t["env"], "seed": t["seed"], "severity": tier_severity(t["env"], spec.env_kwargs),
                      "env_kwargs": spec.env_kwargs, "episodes": episodes, "eval_seed": seed, "score_value": score,
                      "normalized_score": norm, "capture_rate": row["capture_rate"],
@@ -145,9 +165,11 @@ def _learned_row(label: str, runs: list[dict[str, Any]], classical: dict[str, An
     capture = np.array([r["capture_rate"] for r in runs])
     norm = [r["normalized_score"] for r in runs]
     ncap = [r["normalized_capture_rate"] for r in runs]
+    valued = has_values(r0["env"], r0["world_kwargs"])
     row = {"agent": label, "algo": r0["algo"], "kind": "learned", "env": r0["env"], "severity": r0["severity"],
-           "env_kwargs": r0["env_kwargs"], "seeds": [r["seed"] for r in runs], "episodes": r0["episodes"],
-           "eval_seed": r0["eval_seed"], "score": "value_rate" if has_values(r0["env"]) else "capture_rate",
+           "env_kwargs": r0["env_kwargs"], "world_kwargs": r0["world_kwargs"], "sweep": r0["sweep"],
+           "configuration": r0["configuration"], "seeds": [r["seed"] for r in runs], "episodes": r0["episodes"],
+           "eval_seed": r0["eval_seed"], "score": "value_rate" if valued else "capture_rate",
            "per_seed_score": [round(float(s), 4) for s in score],
            "capture_rate": float(iqm([capture])), "capture_rate_ci95": _ci(capture, reps, seed)[1:],
            "per_seed_capture_rate": [round(float(s), 4) for s in capture],
@@ -180,9 +202,11 @@ def _mean(values: list[float | None]) -> float | None:
 
 def verdict(learned: dict[str, Any], classical: dict[str, Any]) -> str:
     """'beats', 'ties' or 'loses' (the probability of improvement's interval against 0.5), and by how much of
-    the ceiling (normalized scores)."""
+    the ceiling (normalized scores); no verdict from fewer than `MIN_SEEDS_FOR_VERDICT` runs."""
     lo, hi = learned["probability_of_improvement_ci95"]
     word = "beats" if lo > 0.5 else ("loses to" if hi < 0.5 else "ties")
+    if len(learned["seeds"]) < MIN_SEEDS_FOR_VERDICT:
+        word = f"has no verdict yet ({len(learned['seeds'])} seed{'s' * (len(learned['seeds']) > 1)}) against"
     if learned["normalized_score"] is None or classical["normalized_score"] is None:
         by = learned["score_value"] - classical["score_value"]
         return f"{learned['agent']} {word} {classical['agent_spec']} ({by:+.3f} of the score; no bound)"
@@ -190,8 +214,89 @@ def verdict(learned: dict[str, Any], classical: dict[str, Any]) -> str:
     return f"{learned['agent']} {word} {classical['agent_spec']} ({by:+.3f} of the ceiling)"
 
 
+def _curve(agent: str, trained: str, tier: str, severities: list[float], scores: list[np.ndarray],
+           normalized: bool, reps: int, seed: int) -> dict[str, Any]:
+    """One robustness curve: the IQM (over runs; one run for a reference) of the score at each severity."""
+    points = [_ci(x, reps, seed) if x.size > 1 else [float(x[0])] * 3 for x in scores]
+    return {"tier": tier, "agent": agent, "trained": trained, "severities": severities,
+            "measure": "normalized score" if normalized else "score", "iqm": [p[0] for p in points],
+            "ci95": [p[1:] for p in points], "per_run": [[round(float(v), 4) for v in x] for x in scores]}
+
+
+def robustness(runs: list[dict[str, Any]], severities: list[float], episodes: int, seed: int,
+               reps: int = 5000) -> list[dict[str, Any]]:
+    """Robustness curves per ladder tier (safe-control-gym's protocol: train at nominal, evaluate over the
+    severity sweep): the oracle and the best classical hunter, the runs trained on the tier (at their
+    severity, 1 by default) and the runs trained on its base tier (severity 0's world: zero-shot), each
+    evaluated at every severity on the same ``episodes``. The score is normalized by the bound where the
+    tier has one (not with evasion)."""
+    by: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    for r in runs:
+        by[(r["env"], r["configuration"])].append(r)
+    curves = []
+    for tier in LADDER:
+        env_id, base = SCENARIOS[tier]["id"], SCENARIOS[tier]["base"]
+        base_id = SCENARIOS[base]["id"]
+        sources = [(c, f"{tier} at severity {rs[0]['severity']:g}", rs) for (e, c), rs in by.items() if e == env_id]
+        sources += [(c, f"{base} (zero-shot)", rs) for (e, c), rs in by.items() if e == base_id]
+        if not sources:
+            continue
+
+        normalized = not HuntConfig.from_kwargs(tier).world.evasive
+        for name in ("oracle", "classical"):
+            (spec,) = parse_agents(BEST_CLASSICAL[tier] if name == "classical" else name)
+            per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed)]) for s in severities]
+            curves.append(_curve(name, "-", tier, severities, per_s, normalized, reps, seed))
+        for label, trained, rs in sources:
+            specs = [parse_agents(f"{r['algo']}={r['model']}")[0] for r in sorted(rs, key=lambda r: r["seed"])]
+            per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed) for spec in specs])
+                     for s in severities]
+            curves.append(_curve(label, trained, tier, severities, per_s, normalized, reps, seed))
+    return curves
+
+
+def _severity_score(spec: Any, env_id: str, severity: float, episodes: int, seed: int) -> float:
+    """An agent's normalized score (the score where there is no bound) on ``env_id`` at ``severity``."""
+    row = evaluate_agent(spec, env_id, episodes, seed, {**spec.env_kwargs, "severity": severity})
+    score, norm = _score(row, env_id)
+    return score if norm is None else norm
+
+
+def plot_robustness(curves: list[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tiers = list(dict.fromkeys(c["tier"] for c in curves))
+    cols = min(3, len(tiers))
+    rows = -(-len(tiers) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+    for ax, tier in zip(axes.flat, tiers, strict=False):
+        for c in (c for c in curves if c["tier"] == tier):
+            lo = [ci[0] for ci in c["ci95"]]
+            hi = [ci[1] for ci in c["ci95"]]
+            ref = c["agent"] in REFERENCES
+            label = c["agent"] if ref else f"{c['agent']}, trained on {c['trained']}"
+            ax.plot(c["severities"], c["iqm"], "o-" if not ref else "s--", label=label, lw=1.5)
+            if not ref:
+                ax.fill_between(c["severities"], lo, hi, alpha=0.2)
+        ax.set_title(tier)
+        ax.set_xlabel("severity")
+        ax.set_ylabel(next(c["measure"] for c in curves if c["tier"] == tier))
+        ax.set_ylim(-0.02, 1.05)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6)
+    for ax in list(axes.flat)[len(tiers):]:
+        ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
 def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int | None = None,
-                  reps: int = 5000) -> dict[str, Any]:
+                  reps: int = 5000, severities: list[float] | None = None,
+                  robustness_episodes: int = 100) -> dict[str, Any]:
     if not sweep_dirs:
         raise ConfigError("--benchmark needs at least one sweep dir")
     runs: list[dict[str, Any]] = []
@@ -199,23 +304,32 @@ def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int
         runs += _run_rows(Path(d), episodes, seed)
     if not runs:
         raise ConfigError(f"no finished trials in {', '.join(str(d) for d in sweep_dirs)}")
-    groups: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
+    # one row per (env, world, sweep, configuration); references per (env, world): the same episodes
+    groups: dict[tuple[str, str, str, str], list[dict[str, Any]]] = defaultdict(list)
     for r in runs:
-        groups[(r["env"], r["configuration"])].append(r)
+        groups[(r["env"], json.dumps(r["world_kwargs"], sort_keys=True), r["sweep"], r["configuration"])].append(r)
+    names = defaultdict(set)
+    for env_id, world, sweep, cname in groups:
+        names[(env_id, world, cname)].add(sweep)
     rows, verdicts = [], []
-    for env_id in dict.fromkeys(r["env"] for r in runs):
+    for env_id, world in dict.fromkeys((e, w) for e, w, _, _ in groups):
         first = next(r for r in runs if r["env"] == env_id)
-        refs = {name: _reference_row(name, env_id, first["episodes"], first["eval_seed"]) for name in REFERENCES}
+        kw = json.loads(world)
+        refs = {name: _reference_row(name, env_id, first["episodes"], first["eval_seed"], kw) for name in REFERENCES}
         rows += refs.values()
-        for (e, label), group in groups.items():
-            if e != env_id:
+        for (e, w, sweep, cname), group in groups.items():
+            if (e, w) != (env_id, world):
                 continue
+            label = cname if len(names[(e, w, cname)]) == 1 else f"{sweep}/{cname}"
             row = _learned_row(label, sorted(group, key=lambda r: r["seed"]), refs["classical"], reps,
                                first["eval_seed"])
             rows.append(row)
-            verdicts.append({"env": env_id, "agent": label, "verdict": verdict(row, refs["classical"])})
+            verdicts.append({"env": env_id, "severity": row["severity"], "agent": label,
+                             "verdict": verdict(row, refs["classical"])})
+    curves = robustness(runs, severities, robustness_episodes, runs[0]["eval_seed"], reps) if severities else []
     return {"episodes": runs[0]["episodes"], "eval_seed": runs[0]["eval_seed"], "bootstrap_reps": reps,
             "sweeps": [str(d) for d in sweep_dirs], "rows": rows, "verdicts": verdicts, "runs": runs,
+            "robustness": curves, "robustness_episodes": robustness_episodes if curves else None,
             "total_env_steps": int(sum(r["env_steps"] for r in runs)),
             "total_wall_clock_s": round(sum(r["wall_clock_s"] for r in runs), 1)}
 
@@ -260,42 +374,106 @@ def markdown(results: dict[str, Any]) -> str:
             norm = ", ".join(f"{x:.3f}" for x in r.get("per_seed_normalized_score", []))
             lines.append(f"| {TIER_OF[r['env']]} | {r['agent']} | {', '.join(map(str, r['seeds']))} | "
                          f"{', '.join(f'{x:.3f}' for x in r['per_seed_score'])} | {norm or '-'} |")
+    if results.get("robustness"):
+        lines += ["", "## Robustness curves", "",
+                  f"{results['robustness_episodes']} held-out episodes per point; IQM over runs (95 % stratified "
+                  "bootstrap) of the normalized score (the score with evasion, which has no bound).", "",
+                  "| tier | agent | trained on | " + " | ".join(f"severity {s:g}" for s in
+                                                           results["robustness"][0]["severities"]) + " |",
+                  "| --- | --- | --- | " + " | ".join("---" for _ in results["robustness"][0]["severities"]) + " |"]
+        for c in results["robustness"]:
+            cells = " | ".join(_fci(v, ci if c["agent"] not in REFERENCES else None)
+                               for v, ci in zip(c["iqm"], c["ci95"], strict=True))
+            lines.append(f"| {c['tier']} | {c['agent']} | {c['trained']} | {cells} |")
+        lines += ["", "![robustness curves](robustness.png)"]
     lines += ["", f"Compute: {results['total_env_steps']:,} env steps, {results['total_wall_clock_s'] / 3600:.1f} h of "
               "training wall-clock summed over runs.", "", "![performance profile](benchmark_profile.png)"]
     return "\n".join(lines) + "\n"
 
 
-def performance_profile(results: dict[str, Any], taus: np.ndarray) -> dict[str, np.ndarray]:
+def performance_profile(results: dict[str, Any], taus: np.ndarray,
+                        keep: Any = None) -> dict[str, np.ndarray]:
     """Per agent: the share of runs (each tier weighted equally) whose normalized score exceeds each tau;
-    references count as one run per tier. Tiers without a bound are left out."""
+    references count as one run per tier. Tiers without a bound are left out; ``keep`` (a row -> bool) picks
+    the rows."""
     by_agent: dict[str, list[np.ndarray]] = defaultdict(list)
     for r in results["rows"]:
-        if r["normalized_score"] is None:
+        if r["normalized_score"] is None or (keep is not None and not keep(r)):
             continue
         scores = np.array(r.get("per_seed_normalized_score", [r["normalized_score"]]), dtype=float)
         by_agent[r["agent"]].append((scores[None, :] > taus[:, None]).mean(axis=1))
     return {a: np.mean(v, axis=0) for a, v in by_agent.items()}
 
 
+def _where(row: dict[str, Any]) -> tuple[str, str]:
+    return row["env"], json.dumps(row.get("world_kwargs") or {}, sort_keys=True)
+
+
 def plot_profile(results: dict[str, Any], path: Path) -> None:
+    """One panel per learned configuration: its profile and the references' over the same tiers (so every
+    curve of a panel counts the same tiers)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     taus = np.linspace(0.0, 1.05, 106)
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    for agent, share in performance_profile(results, taus).items():
-        ax.plot(taus, share, label=agent, lw=2 if agent not in REFERENCES else 1.2,
-                ls="-" if agent not in REFERENCES else "--")
-    ax.set_xlabel("normalized score tau (over the reachability bound)")
-    ax.set_ylabel("fraction of runs with score > tau")
-    ax.set_ylim(-0.02, 1.02)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
+    learned = list(dict.fromkeys(r["agent"] for r in results["rows"] if r["kind"] == "learned")) or [None]
+    fig, axes = plt.subplots(1, len(learned), figsize=(6.0 * len(learned), 4.2), squeeze=False)
+    for ax, agent in zip(axes.flat, learned, strict=True):
+        tiers = {_where(r) for r in results["rows"] if agent is None or r["agent"] == agent}
+        shown = performance_profile(results, taus, lambda r, a=agent, t=tiers: _where(r) in t
+                                    and (r["kind"] == "reference" or r["agent"] == a))
+        for name, share in shown.items():
+            ax.plot(taus, share, label=name, lw=2 if name not in REFERENCES else 1.2,
+                    ls="-" if name not in REFERENCES else "--")
+        ax.set_title(f"{agent or 'references'}: {len(tiers)} tier(s)")
+        ax.set_xlabel("normalized score tau (over the reachability bound)")
+        ax.set_ylabel("fraction of runs with score > tau")
+        ax.set_ylim(-0.02, 1.02)
+        if ax.lines:
+            ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def median_run(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """The run with the median score (the lower of the two middle ones for an even count; ties by seed)."""
+    order = sorted(runs, key=lambda r: (r["score_value"], r["seed"]))
+    return order[(len(order) - 1) // 2]
+
+
+def export_reference_models(results: dict[str, Any], models_dir: Path) -> list[Path]:
+    """Copy each learned row's median-seed run into ``models_dir`` as ``<configuration>-<tier>.zip`` with its
+    VecNormalize statistics, config and TensorBoard logs beside it (`evaluate.py` finds them from the zip's
+    path, as for the committed models), and note it in the row (reference_model, reference_seed)."""
+    import shutil
+
+    models_dir = Path(models_dir)
+    models_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for row in results["rows"]:
+        if row["kind"] != "learned":
+            continue
+        runs = [r for r in results["runs"] if r["env"] == row["env"] and r["configuration"] == row["configuration"]
+                and r["sweep"] == row["sweep"] and r["world_kwargs"] == row["world_kwargs"]]
+        pick = median_run(runs)
+        src = Path(pick["model"])
+        name = f"{row['configuration']}-{TIER_OF[row['env']]}"
+        if row["severity"] is not None and row["severity"] != DEFAULT_SEVERITY:
+            name += f"-severity{row['severity']:g}"
+        dst = models_dir / f"{name}.zip"
+        shutil.copyfile(src, dst)
+        for extra, suffix in (("vecnormalize.pkl", ".vecnormalize.pkl"), ("config.yaml", ".config.yaml")):
+            if (src.parent / extra).is_file():
+                shutil.copyfile(src.parent / extra, models_dir / f"{name}{suffix}")
+        if (src.parent / "tb").is_dir():
+            shutil.copytree(src.parent / "tb", models_dir / f"{name}.tb", dirs_exist_ok=True)
+        row.update(reference_model=str(dst), reference_seed=pick["seed"], reference_score=pick["score_value"])
+        written.append(dst)
+    return written
 
 
 def write_results(results: dict[str, Any], out: Path) -> None:
@@ -303,3 +481,5 @@ def write_results(results: dict[str, Any], out: Path) -> None:
     (out / "benchmark.json").write_text(json.dumps(results, indent=2))
     (out / "benchmark.md").write_text(markdown(results))
     plot_profile(results, out / "benchmark_profile.png")
+    if results.get("robustness"):
+        plot_robustness(results["robustness"], out / "robustness.png")

@@ -27,7 +27,7 @@ from agents.servo import DELAYS, SEARCHES, TARGET_ORDERS, TRACKERS, TRIANGULATIO
 from envs.creature import CreatureModel
 from envs.creature.params import N_DOF
 from envs.world import head_position
-from envs.world.ceiling import ReachModel, reachability_counts, reachability_values
+from envs.world.ceiling import ReachModel, reachability
 
 from .hyperparams import TIER_OF
 from .stats import capture_rate, mean, normalized_capture_rate_ci, stratified_bootstrap_ci
@@ -191,8 +191,7 @@ def _episode_reach(env: Any, env_id: str) -> tuple[np.ndarray, np.ndarray]:
             _BOUNDS.clear()
         head = head_position(CreatureModel(config.creature), S["q"])
         alive = S["alive"].astype(bool)
-        _BOUNDS[key] = (reachability_counts(model, S["pos"], S["vel"], alive, head, noise),
-                        reachability_values(model, S["pos"], S["vel"], alive, head, S["value"], noise))
+        _BOUNDS[key] = reachability(model, S["pos"], S["vel"], alive, head, S["value"], noise)
     return _BOUNDS[key]
 
 
@@ -289,6 +288,15 @@ def headline_table(rows: list[dict[str, Any]]) -> str:
                      f"{_ci3(r['normalized_capture_rate_ci95'])} | "
                      f"{r['success_rate']:.3f} | {'-' if t is None else f'{t:.2f}'} | {r['mean_energy']:.3f} | "
                      f"{r['mean_return']:.2f} |")
+    valued = [r for r in rows if r["value_rate"] != r["capture_rate"] or r["value_bound"] != r["reachability_bound"]]
+    if valued:  # the forage tier's prey kinds: the value caught, which its insects' values weight
+        lines += ["", "| agent | env | value rate | 95% CI | value bound | normalized value | 95% CI | value caught |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for r in valued:
+            lo, hi = r["value_rate_ci95"]
+            lines.append(f"| {r['agent']} | {r['env']} | {r['value_rate']:.3f} | [{lo:.3f}, {hi:.3f}] | "
+                         f"{_f3(r['value_bound'])} | {_f3(r['normalized_value_rate'])} | "
+                         f"{_ci3(r['normalized_value_rate_ci95'])} | {r['mean_value_caught']:.2f} |")
     return "\n".join(lines)
 
 

@@ -170,8 +170,9 @@ def load_sweep(path: str | Path) -> Sweep:
                 try:
                     cfg = run_config(algo, env_id, seed, timesteps, config_file, overrides, n_envs, **trial_opts,
                                      env_kwargs=env_kwargs)
-                except ConfigError as exc:
-                    raise ConfigError(f"{where}: {exc}") from exc
+                except ConfigError as exc:  # (the env keywords' checks name train.py's flag: name the key)
+                    text = str(exc).replace("--env-kwargs: ", f"{where}.env_kwargs: ", 1)
+                    raise ConfigError(text if text != str(exc) else f"{where}: {exc}") from exc
                 cfg["sweep"] = {"name": name, "configuration": cname}
                 trials.append(Trial(f"{cname}-{env_id}-s{seed}", str(cname), algo, env_id, seed, cfg))
     names = [t.name for t in trials]

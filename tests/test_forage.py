@@ -10,14 +10,14 @@ import pytest
 
 import envs  # noqa: F401  (registers the ids)
 from agents import OracleAgent
-from agents.oracle import ORDERS, plan_targets
+from agents.oracle import ORDERS, _better, plan_targets
 from agents.servo import prey_value_estimate
 from envs.hunt import HuntConfig
 from envs.hunt.scenarios import tier_params
 from envs.world import WorldParams
 from envs.world.ceiling import ReachModel, reachability_counts, reachability_values
 from envs.world.prey import spawn_prey
-from pipeline.evaluation import evaluate_agent, parse_agents
+from pipeline.evaluation import evaluate_agent, headline_table, parse_agents
 
 
 def test_without_prey_kinds_every_insect_is_worth_one_and_nothing_is_drawn():
@@ -175,3 +175,15 @@ def test_rows_report_the_value_caught_and_equal_the_capture_figures_where_insect
     forage = evaluate_agent(servo, "AmphibianHuntForage-v1", 6, 0)
     assert 0.0 <= forage["value_rate"] <= 1.0 and forage["mean_value_caught"] > 0
     assert forage["value_bound"] is not None and 0 < forage["value_bound"] <= 1.0
+    assert forage["value_rate"] != forage["capture_rate"]  # these episodes hold large prey
+    assert "value rate" not in headline_table([hard])
+    table = headline_table([hard, forage])
+    assert "| servo | AmphibianHuntForage-v1 | " + f"{forage['value_rate']:.3f}" in table.split("value rate")[1]
+
+
+def test_equal_plan_values_summed_in_another_order_tie_and_fall_to_the_time_rules():
+    a, b = 0.1 + 0.2 + 0.3, 0.3 + 0.2 + 0.1
+    assert a != b  # the last bit differs
+    assert not _better(a, 1.0, 5.0, b, 1.0, 4.0) and _better(a, 1.0, 4.0, b, 1.0, 5.0)  # soonest wins
+    assert _better(a, 2.0, 5.0, b, 1.0, 4.0)  # then the most time to spare
+    assert _better(2.0, 0.0, 9.0, 1.0, 5.0, 1.0) and not _better(1.0, 5.0, 1.0, 2.0, 0.0, 9.0)  # value first

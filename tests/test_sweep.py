@@ -248,7 +248,7 @@ def test_a_configuration_sets_the_envs_keywords_and_a_bad_one_names_it(tmp_path)
               "configurations": {"calm": {"algo": "ppo", "env_kwargs": {"severity": 0}}}}
     (calm,) = load_sweep(write(tmp_path / "l.yaml", {**ladder, "seeds": [0]})).trials
     assert calm.cfg["env_kwargs"] == {"severity": 0}
-    with pytest.raises(ConfigError, match="configurations.calm: .*unknown parameter 'severity'"):
+    with pytest.raises(ConfigError, match=r"^configurations\.calm\.env_kwargs: unknown parameter 'severity'"):
         load_sweep(write(tmp_path / "m.yaml", {**ladder, "envs": ["AmphibianHuntEasy-v1"]}))
     with pytest.raises(ConfigError, match=r"configurations\.x\.env_kwargs must be a mapping"):
         load_sweep(write(tmp_path / "n.yaml", {**TINY, "configurations": {"x": {"algo": "ppo", "env_kwargs": [1]}}}))
@@ -415,7 +415,8 @@ def test_the_report_counts_a_trial_finished_after_the_sweep_recorded_it(killed_s
 
 
 def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_sweep, tmp_path):
-    out = cli("evaluate.py", "--benchmark", str(killed_sweep["out"]), "--episodes", "3", "--out", str(tmp_path))
+    out = cli("evaluate.py", "--benchmark", str(killed_sweep["out"]), "--episodes", "3", "--out", str(tmp_path),
+              "--export-models", str(tmp_path / "models"))
     assert out.returncode == 0, out.stderr
     results = json.loads((tmp_path / "benchmark.json").read_text())
     rows = {r["agent"]: r for r in results["rows"]}
@@ -425,23 +426,33 @@ def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_
     assert ppo["seeds"] == [0, 1] and ppo["env"] == "AmphibianHuntEasy-v1" and ppo["severity"] is None
     assert ppo["env_steps"] >= 30000 and ppo["wall_clock_s"] > 0
     # each seed's score is evaluate.py's row for its model on the same episodes
-    from pipeline.evaluation import AgentSpec, evaluate_agent
+    from pipeline.evaluation import AgentSpec, evaluate_agent, parse_agents
 
     for seed, score in zip(ppo["seeds"], ppo["per_seed_capture_rate"], strict=True):
         model = killed_sweep["out"] / "trials" / f"ppo-AmphibianHuntEasy-v1-s{seed}" / "model.zip"
         alone = evaluate_agent(AgentSpec("ppo", "ppo", model), "AmphibianHuntEasy-v1", 3, 10000)
         assert score == round(alone["capture_rate"], 4)
+    # the median seed's run is exported with its stats and config, and scores its row's per-seed score again
+    ref = Path(ppo["reference_model"])
+    assert ref == tmp_path / "models" / "ppo-easy.zip" and ref.with_suffix(".vecnormalize.pkl").is_file()
+    assert (tmp_path / "models" / "ppo-easy.config.yaml").is_file()
+    assert ppo["reference_seed"] in ppo["seeds"]
+    again = evaluate_agent(parse_agents(f"ppo={ref}")[0], "AmphibianHuntEasy-v1", 3, 10000)
+    assert round(again["capture_rate"], 4) == ppo["per_seed_capture_rate"][ppo["seeds"].index(ppo["reference_seed"])]
     servo = rows["classical"]["score_value"]
     share = np.mean([(s > servo) + 0.5 * (s == servo) for s in ppo["per_seed_score"]])
     assert ppo["probability_of_improvement"] == pytest.approx(share, abs=1e-4)
     lo, hi = ppo["probability_of_improvement_ci95"]
     assert 0 <= lo <= ppo["probability_of_improvement"] <= hi <= 1
     (verdict,) = results["verdicts"]
-    assert verdict["verdict"].startswith("ppo ") and "of the ceiling" in verdict["verdict"]
+    assert verdict["verdict"].startswith("ppo has no verdict yet (2 seeds) against servo (")  # 3 runs at least
+    assert "of the ceiling" in verdict["verdict"]
     md = (tmp_path / "benchmark.md").read_text()
     assert "| easy | - | ppo | 2 |" in md and (tmp_path / "benchmark_profile.png").stat().st_size > 1000
     for bad in (["--benchmark", str(tmp_path / "nope")],
-                ["--benchmark", str(killed_sweep["out"]), "--agents", "servo"]):
+                ["--benchmark", str(killed_sweep["out"]), "--agents", "servo"],
+                ["--benchmark", str(killed_sweep["out"]), "--robustness", "0,2"],
+                ["--export-models", str(tmp_path / "m")]):
         out = cli("evaluate.py", *bad)
         assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, out.stderr
 

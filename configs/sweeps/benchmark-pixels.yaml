@@ -2,8 +2,9 @@
 # MultiInputPolicy puts a NatureCNN on the images) on easy and standard x 3 training seeds, on Ray Tune.
 #   python train.py --sweep configs/sweeps/benchmark-pixels.yaml  # -> runs/sweeps/benchmark-pixels/ (resumable)
 #   python evaluate.py --benchmark runs/sweeps/benchmark-ppo runs/sweeps/benchmark-pixels --out results
-# Budget: 1M env steps per run (the images render in 5.5 us per env, docs/performance.md; the CNN's updates
-# dominate on CPU, throughput not yet measured on this grid): 6 trials.
+# Budget: 1M env steps per run. The images render in 5.5 us per env (docs/performance.md); the CNN's updates
+# dominate on CPU: ~200 steps/s in a 4k-step trial on easy with both cores busy (2026-12-17), so ~1.4 h per
+# trial, 6 trials, ~4-5 h of wall-clock two at a time.
 name: benchmark-pixels
 seeds: [0, 1, 2]
 envs: [AmphibianHuntEasy-v1, AmphibianHunt-v1]

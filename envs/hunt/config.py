@@ -176,7 +176,7 @@ class HuntConfig:
                     f"WorldParams.flight_sigma_z and insect_height: (climb_speed + {k:g} flight_sigma_z) x "
                     f"control_dt must be <= the height band {band:g} m (one bounce per step), got flight_sigma_z"
                     f" = {w.flight_sigma_z!r}, climb_speed = {w.climb_speed!r}, insect_height = {w.insect_height!r}")
-            if w.boundary == "bounce" and (w.speed[1] + k * w.flight_sigma) * dt > box:
+            if w.boundary == "bounce" and (w.top_speed + k * w.flight_sigma) * dt > box:
                 raise ValueError(
                     f"WorldParams.flight_sigma and arena_half_width: with boundary='bounce', (speed max + {k:g} "
                     f"flight_sigma) x control_dt must be <= 2 arena_half_width = {box:g} m (one bounce per step), "

@@ -380,6 +380,14 @@ def reachability_values(model: ReachModel, pos: np.ndarray, vel: np.ndarray, ali
     return _reachability(model, pos, vel, alive, head, value, flight_noise)[1]
 
 
+def reachability(model: ReachModel, pos: np.ndarray, vel: np.ndarray, alive: np.ndarray, head: np.ndarray,
+                 value: np.ndarray | None = None,
+                 flight_noise: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(counts (E, 3) int, values (E, 2) float): `reachability_counts` and `reachability_values` from one run
+    of the program (``value`` None: every insect worth 1)."""
+    return _reachability(model, pos, vel, alive, head, value, flight_noise)
+
+
 def _reachability(model: ReachModel, pos: np.ndarray, vel: np.ndarray, alive: np.ndarray, head: np.ndarray,
                   value: np.ndarray | None, flight_noise: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     """(counts (E, 3) int, values (E, 2) float): `reachability_counts` and `reachability_values`.
