@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from agents.errors import ConfigError
+from agents.policy import model_config
 from envs.hunt import HuntConfig
 from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS
 
@@ -141,8 +142,9 @@ def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None) -> list[d
         row = evaluate_agent(spec, t["env"], episodes, seed)
         world = world_kwargs(spec.env_kwargs)
         score, norm = _score(row, t["env"], world)
+        trained = (model_config(run_dir / "model.zip").get("env_kwargs") or {}).get("severity_levels")
         runs.append({"sweep": summary["sweep"], "configuration": t["configuration"], "algo": t["algo"],
-                     "model": str(run_dir / "model.zip"), "world_kwargs": world,
+                     "model": str(run_dir / "model.zip"), "world_kwargs": world, "severity_levels": trained,
                      "env": t["env"], "seed": t["seed"], "severity": tier_severity(t["env"], spec.env_kwargs),
                      "env_kwargs": spec.env_kwargs, "episodes": episodes, "eval_seed": seed, "score_value": score,
                      "normalized_score": norm, "capture_rate": row["capture_rate"],
@@ -237,7 +239,7 @@ def robustness(runs: list[dict[str, Any]], severities: list[float], episodes: in
     for tier in LADDER:
         env_id, base = SCENARIOS[tier]["id"], SCENARIOS[tier]["base"]
         base_id = SCENARIOS[base]["id"]
-        sources = [(c, f"{tier} at severity {rs[0]['severity']:g}", rs) for (e, c), rs in by.items() if e == env_id]
+        sources = [(c, _trained_on(tier, rs[0]), rs) for (e, c), rs in by.items() if e == env_id]
         sources += [(c, f"{base} (zero-shot)", rs) for (e, c), rs in by.items() if e == base_id]
         if not sources:
             continue
@@ -253,6 +255,13 @@ def robustness(runs: list[dict[str, Any]], severities: list[float], episodes: in
                      for s in severities]
             curves.append(_curve(label, trained, tier, severities, per_s, normalized, reps, seed))
     return curves
+
+
+def _trained_on(tier: str, run: dict[str, Any]) -> str:
+    levels = run.get("severity_levels")
+    if levels:
+        return f"{tier}, severity drawn from {', '.join(f'{x:g}' for x in levels)}"
+    return f"{tier} at severity {run['severity']:g}"
 
 
 def _severity_score(spec: Any, env_id: str, severity: float, episodes: int, seed: int) -> float:

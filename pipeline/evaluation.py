@@ -45,6 +45,8 @@ WITH_OPTIONS = {"servo": (("target_order", "servo target order", TARGET_ORDERS),
                 "oracle": (("order", "oracle order", ORDERS),)}
 
 
+TRAINING_ONLY_KWARGS = ("severity_levels",)  # env keywords of a run that its evaluation leaves out
+
 # the strongest classical hunter of each tier: the servo variant that caught most on the tier's training seeds
 # 0-99 at severity 1 (docs/servo.md, "The classical reference per tier"); the benchmark's classical reference,
 # never the privileged oracle. The base tiers' is the servo itself (docs/servo.md, "Classical variants").
@@ -116,7 +118,9 @@ def parse_agents(text: str) -> list[AgentSpec]:
         algo = model_algo(p, cfg)
         if algo != kind:
             raise ConfigError(f"{item}: {p} is a {algo} model, not {kind} (write {algo}={p})")
-        specs.append(AgentSpec(f"{kind}:{p.stem}", kind, p, dict(cfg.get("env_kwargs") or {})))
+        # the run's env keywords, less its training distribution over severities (an evaluation plays one)
+        kwargs = {k: v for k, v in (cfg.get("env_kwargs") or {}).items() if k not in TRAINING_ONLY_KWARGS}
+        specs.append(AgentSpec(f"{kind}:{p.stem}", kind, p, kwargs))
     if not specs:
         raise ConfigError("no agents given")
     shared = {s.name for s in specs if s.path is not None and sum(t.name == s.name for t in specs) > 1}

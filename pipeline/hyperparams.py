@@ -74,7 +74,14 @@ def check_env_kwargs(kwargs: dict[str, Any], env_id: str) -> None:
     if env_id not in TIER_OF:
         raise ConfigError(f"unknown env id {env_id!r}; choose one of {sorted(TIER_OF)}")
     try:
-        HuntConfig.from_kwargs(TIER_OF[env_id], **kwargs)
+        rest = dict(kwargs)
+        if "severity_levels" in rest:  # a training distribution over severities (`envs.hunt.levels`)
+            from envs.hunt.levels import check_levels
+
+            check_levels(TIER_OF[env_id], rest.pop("severity_levels"))
+            if "severity" in rest:
+                raise ValueError("severity_levels replaces severity: give one of them")
+        HuntConfig.from_kwargs(TIER_OF[env_id], **rest)
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"--env-kwargs: {exc}") from exc
 

@@ -37,14 +37,21 @@ class HuntingVectorEnv(VectorEnv):
         mode = AutoresetMode(autoreset_mode)
         if mode == AutoresetMode.DISABLED:
             raise ValueError("autoreset_mode must be NEXT_STEP or SAME_STEP")
-        self.config = HuntConfig.from_kwargs(scenario, **kwargs)
+        levels = kwargs.pop("severity_levels", None)
+        if levels is not None:  # each episode at a severity drawn from these (`envs.hunt.levels`)
+            from .levels import SeverityLevels
+
+            self._batch = SeverityLevels(scenario, num_envs, levels, **kwargs)
+            self.config = self._batch.config
+        else:
+            self.config = HuntConfig.from_kwargs(scenario, **kwargs)
+            self._batch = HuntBatch(self.config, num_envs)
         self.num_envs = num_envs
         self.max_episode_steps = max_episode_steps
         self.render_mode = render_mode
         self.autoreset_mode = mode
         self.metadata = {**self.metadata, "autoreset_mode": mode,
                          "render_fps": int(round(1.0 / self.config.control_dt))}
-        self._batch = HuntBatch(self.config, num_envs)
         self.single_observation_space = self._batch.observation_space()
         self.single_action_space = self._batch.action_space()
         self.observation_space = batch_space(self.single_observation_space, num_envs)

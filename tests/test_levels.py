@@ -1,0 +1,97 @@
+"""Severity drawn per episode (`envs.hunt.levels`, ``severity_levels``): each env's episode is exactly a
+fixed-severity env's at the level its Generator drew first; the levels come uniformly; bad input names the
+keyword; training takes it, an evaluation leaves it out."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+
+from agents.errors import ConfigError
+from envs.hunt import HuntConfig
+from envs.hunt.batch import HuntBatch
+from envs.hunt.sb3_vec import HuntSB3VecEnv
+from envs.hunt.vector import HuntingVectorEnv
+from pipeline.hyperparams import check_env_kwargs, parse_env_kwargs
+
+LEVELS = [0.0, 0.5, 1.0]
+
+
+def test_each_envs_episode_is_the_fixed_severity_episode_of_the_level_it_drew():
+    n, steps = 6, 40
+    vec = HuntingVectorEnv(n, scenario="leaves", max_episode_steps=1500, severity_levels=LEVELS)
+    obs, info = vec.reset(seed=3)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (steps, n, 7))
+    got_obs, got_rew = [obs], []
+    for a in actions:
+        obs, r, term, trunc, info = vec.step(a)
+        got_obs.append(obs)
+        got_rew.append(r)
+        assert not (term | trunc).any()  # one episode each (its insects all still there)
+    for b in range(n):
+        g = np.random.default_rng(3 + b)
+        level = LEVELS[g.integers(len(LEVELS))]
+        assert info["severity"][b] == level
+        one = HuntBatch(HuntConfig.from_kwargs("leaves", severity=level), 1)
+        one.reset([0], [g])
+        np.testing.assert_array_equal(one.observations()[0], got_obs[0][b])
+        for t, a in enumerate(actions):
+            one.step(a[b:b + 1], [g])
+            np.testing.assert_array_equal(one.observations()[0], got_obs[t + 1][b])
+            assert one.S["reward"][0] == got_rew[t][b]
+    assert len(set(info["severity"].tolist())) > 1  # the envs drew different levels
+
+
+def test_every_episode_draws_its_level_anew_and_uniformly():
+    vec = HuntingVectorEnv(64, scenario="forage", max_episode_steps=1500, severity_levels=LEVELS)
+    vec.reset(seed=0)
+    seen = []
+    for _ in range(20):
+        vec.reset()  # a None seed keeps each env's Generator going: new episodes, new draws
+        seen.append(vec._batch.level.copy())
+    seen = np.array(seen)
+    share = np.bincount(seen.ravel(), minlength=3) / seen.size
+    np.testing.assert_allclose(share, 1 / 3, atol=0.04)
+    assert (seen != seen[0]).any(axis=0).mean() > 0.9  # nearly every env changed level at some reset
+
+
+def test_sb3s_adapter_trains_on_it_and_reports_each_episodes_severity():
+    env = HuntSB3VecEnv(4, scenario="dusk", seed=1, severity_levels=[0.0, 1.0])
+    env.reset()
+    for _ in range(5):
+        env.step_async(np.zeros((4, 7), np.float32))
+        _, _, _, infos = env.step_wait()
+    assert {d["severity"] for d in infos} <= {0.0, 1.0}
+
+
+@pytest.mark.parametrize(("kwargs", "scenario", "message"), [
+    ({"severity_levels": [0, 1]}, "hard", "severity_levels applies to the ladder tiers only"),
+    ({"severity_levels": [0.5, 1.5]}, "leaves", r"severity_levels: severity must be a number in \[0, 1\]"),
+    ({"severity_levels": []}, "leaves", "severity_levels must be a non-empty list"),
+    ({"severity_levels": "0,1"}, "leaves", "severity_levels must be a non-empty list"),
+    ({"severity_levels": [0, 1], "severity": 0.5}, "leaves", "severity_levels replaces severity"),
+])
+def test_bad_levels_are_value_errors_naming_the_keyword(kwargs, scenario, message):
+    with pytest.raises(ValueError, match=message):
+        HuntingVectorEnv(2, scenario=scenario, **kwargs)
+
+
+def test_training_takes_the_levels_and_an_evaluation_leaves_them_out(tmp_path):
+    assert parse_env_kwargs(["severity_levels=[0,0.5,1]"], "AmphibianHuntLeaves-v1") == {
+        "severity_levels": [0, 0.5, 1]}
+    with pytest.raises(ConfigError, match="--env-kwargs: severity_levels applies to the ladder tiers only"):
+        check_env_kwargs({"severity_levels": [0, 1]}, "AmphibianHuntHard-v1")
+    from pipeline.evaluation import parse_agents
+
+    model = tmp_path / "ppo-leaves.zip"
+    shutil.copyfile("models/ppo-hard.zip", model)
+    shutil.copyfile("models/ppo-hard.vecnormalize.pkl", tmp_path / "ppo-leaves.vecnormalize.pkl")
+    cfg = yaml.safe_load(open("models/ppo-hard.config.yaml"))
+    cfg.update(env="AmphibianHuntLeaves-v1", env_kwargs={"severity_levels": [0, 1], "obs_mode": "features"})
+    (tmp_path / "ppo-leaves.config.yaml").write_text(yaml.safe_dump(cfg))
+    (spec,) = parse_agents(f"ppo={model}")
+    assert spec.env_kwargs == {"obs_mode": "features"}
