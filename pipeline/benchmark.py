@@ -336,11 +336,64 @@ def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int
             verdicts.append({"env": env_id, "severity": row["severity"], "agent": label,
                              "verdict": verdict(row, refs["classical"])})
     curves = robustness(runs, severities, robustness_episodes, runs[0]["eval_seed"], reps) if severities else []
+    learning = [c for c in (learning_curves(label, group, reps) for (_, _, _, label), group in groups.items())
+                if c is not None]
     return {"episodes": runs[0]["episodes"], "eval_seed": runs[0]["eval_seed"], "bootstrap_reps": reps,
+            "learning_curves": learning,
             "sweeps": [str(d) for d in sweep_dirs], "rows": rows, "verdicts": verdicts, "runs": runs,
             "robustness": curves, "robustness_episodes": robustness_episodes if curves else None,
             "total_env_steps": int(sum(r["env_steps"] for r in runs)),
             "total_wall_clock_s": round(sum(r["wall_clock_s"] for r in runs), 1)}
+
+
+CURVE_POINTS = 40  # env-step grid of a learning curve
+
+
+def learning_curves(label: str, runs: list[dict[str, Any]], reps: int = 5000) -> dict[str, Any] | None:
+    """A configuration's learning curve on one tier: each run's training capture rate (TensorBoard's
+    charts/capture_rate: the training envs' finished episodes, stochastic policy) interpolated onto a common
+    env-step grid, the IQM over runs with a 95 % stratified bootstrap interval at each point; the wall-clock
+    axis maps each run's steps at its own average training speed (its wall-clock over its env steps)."""
+    from .evaluation import learning_curve
+
+    curves = [(r, learning_curve(Path(r["model"]))) for r in runs]
+    curves = [(r, c) for r, c in curves if c is not None and len(c[0]) > 1]
+    if not curves:
+        return None
+    top = min(float(c[0][-1]) for _, c in curves)
+    grid = np.linspace(min(float(c[0][0]) for _, c in curves), top, CURVE_POINTS)
+    values = np.array([np.interp(grid, c[0], c[1]) for _, c in curves])  # (runs, points)
+    points = [_ci(values[:, j], reps, j) if len(curves) > 1 else [float(values[0, j])] * 3
+              for j in range(len(grid))]
+    rate = np.mean([r["wall_clock_s"] / max(r["env_steps"], 1) for r, _ in curves])  # s per env step
+    return {"env": runs[0]["env"], "agent": label, "runs": len(curves), "env_steps": grid.round().tolist(),
+            "wall_clock_h": (grid * rate / 3600).round(4).tolist(), "iqm": [p[0] for p in points],
+            "ci95": [p[1:] for p in points], "metric": "training capture rate (charts/capture_rate)"}
+
+
+def plot_learning(curves: list[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), squeeze=False)
+    for c in curves:
+        label = f"{c['agent']} / {TIER_OF[c['env']]} ({c['runs']} runs)"
+        lo, hi = [x[0] for x in c["ci95"]], [x[1] for x in c["ci95"]]
+        for ax, x in zip(axes[0], (np.asarray(c["env_steps"]) / 1e6, c["wall_clock_h"]), strict=True):
+            ax.plot(x, c["iqm"], label=label)
+            ax.fill_between(x, lo, hi, alpha=0.2)
+    for ax, xlabel in zip(axes[0], ("env steps (millions)", "training wall-clock per run (h, 1 CPU)"), strict=True):
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("training capture rate (IQM over runs)")
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+    if curves:
+        axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
 
 
 def _f(x: float | None) -> str:
@@ -395,6 +448,17 @@ def markdown(results: dict[str, Any]) -> str:
                                for v, ci in zip(c["iqm"], c["ci95"], strict=True))
             lines.append(f"| {c['tier']} | {c['agent']} | {c['trained']} | {cells} |")
         lines += ["", "![robustness curves](robustness.png)"]
+    if results.get("learning_curves"):
+        lines += ["", "## Learning curves", "", "The training envs' capture rate (stochastic policy, charts/"
+                  "capture_rate), IQM over runs with 95 % intervals, against env steps and each run's training "
+                  "wall-clock (one CPU per run).", "", "| tier | agent | runs | at 1/4 of the steps | at 1/2 | at the "
+                  "end | wall-clock to the end (h) |", "| --- | --- | --- | --- | --- | --- | --- |"]
+        for c in results["learning_curves"]:
+            n = len(c["iqm"])
+            at = [c["iqm"][min(n - 1, round(f * (n - 1)))] for f in (0.25, 0.5, 1.0)]
+            lines.append(f"| {TIER_OF[c['env']]} | {c['agent']} | {c['runs']} | {at[0]:.3f} | {at[1]:.3f} | "
+                         f"{at[2]:.3f} | {c['wall_clock_h'][-1]:.2f} |")
+        lines += ["", "![learning curves](learning_curves.png)"]
     lines += ["", f"Compute: {results['total_env_steps']:,} env steps, {results['total_wall_clock_s'] / 3600:.1f} h of "
               "training wall-clock summed over runs.", "", "![performance profile](benchmark_profile.png)"]
     return "\n".join(lines) + "\n"
@@ -492,3 +556,5 @@ def write_results(results: dict[str, Any], out: Path) -> None:
     plot_profile(results, out / "benchmark_profile.png")
     if results.get("robustness"):
         plot_robustness(results["robustness"], out / "robustness.png")
+    if results.get("learning_curves"):
+        plot_learning(results["learning_curves"], out / "learning_curves.png")

@@ -449,6 +449,12 @@ def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_
     assert "of the ceiling" in verdict["verdict"]
     md = (tmp_path / "benchmark.md").read_text()
     assert "| easy | - | ppo | 2 |" in md and (tmp_path / "benchmark_profile.png").stat().st_size > 1000
+    # the learning curve: both runs' training capture rates on one env-step grid, and the wall-clock axis
+    (curve,) = results["learning_curves"]
+    assert curve["agent"] == "ppo" and curve["runs"] == 2 and len(curve["iqm"]) == len(curve["env_steps"]) > 1
+    assert curve["env_steps"] == sorted(curve["env_steps"]) and curve["wall_clock_h"][-1] > 0
+    assert all(lo <= v <= hi for v, (lo, hi) in zip(curve["iqm"], curve["ci95"], strict=True))
+    assert (tmp_path / "learning_curves.png").stat().st_size > 1000 and "## Learning curves" in md
     for bad in (["--benchmark", str(tmp_path / "nope")],
                 ["--benchmark", str(killed_sweep["out"]), "--agents", "servo"],
                 ["--benchmark", str(killed_sweep["out"]), "--robustness", "0,2"],
