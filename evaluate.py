@@ -100,6 +100,13 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
 
         for path in export_reference_models(results, Path(args.export_models)):
             print(f"reference model: {path}")
+        if args.verify_seed is not None:
+            from pipeline.benchmark import verify_reference_models
+
+            for c in verify_reference_models(results, args.verify_seed):
+                print(f"{c['model']}: {c['score']:.3f} on seeds {c['seed']}+ "
+                      f"({'inside' if c['inside'] else 'OUTSIDE'} [{c['committed_ci95'][0]:.3f}, "
+                      f"{c['committed_ci95'][1]:.3f}])")
     write_results(results, out)
     for v in results["verdicts"]:
         print(v["verdict"], f"({v['env']})")
@@ -140,6 +147,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--export-models", default=None, metavar="DIR",
                     help="with --benchmark: copy each configuration's median-seed run per tier into DIR (models/) "
                          "as CONFIGURATION-TIER.zip with its normalization stats, config and logs")
+    ap.add_argument("--verify-seed", type=int, default=None, metavar="SEED",
+                    help="with --export-models: replay each exported model on the episodes from SEED and check it "
+                         "lands inside its committed row's interval")
     args = ap.parse_args(argv)
     from agents.errors import ConfigError
     from pipeline.evaluation import evaluate_agent, headline_table, parse_agents, write_report, write_video
@@ -155,6 +165,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.benchmark is None and (args.robustness is not None or args.export_models is not None):
             raise ConfigError(f"{'--robustness' if args.robustness is not None else '--export-models'} only "
                               "applies with --benchmark")
+        if args.verify_seed is not None and args.export_models is None:
+            raise ConfigError("--verify-seed only applies with --export-models")
         if args.benchmark is not None:
             if args.sweep is not None or args.video or args.env_kwargs or args.agents is not None or args.env:
                 raise ConfigError("--benchmark takes only --episodes, --seed, --out, --robustness and --export-models")

@@ -147,7 +147,8 @@ def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None) -> list[d
                      "model": str(run_dir / "model.zip"), "world_kwargs": world, "severity_levels": trained,
                      "env": t["env"], "seed": t["seed"], "severity": tier_severity(t["env"], spec.env_kwargs),
                      "env_kwargs": spec.env_kwargs, "episodes": episodes, "eval_seed": seed, "score_value": score,
-                     "normalized_score": norm, "capture_rate": row["capture_rate"],
+                     "normalized_score": norm, "score_ci95": _score_cis(row, t["env"], world)[0],
+                     "capture_rate": row["capture_rate"],
                      "normalized_capture_rate": row["normalized_capture_rate"], "value_rate": row["value_rate"],
                      "normalized_value_rate": row["normalized_value_rate"],
                      "mean_time_to_first_capture_s": row["mean_time_to_first_capture_s"],
@@ -459,6 +460,15 @@ def markdown(results: dict[str, Any]) -> str:
             lines.append(f"| {TIER_OF[c['env']]} | {c['agent']} | {c['runs']} | {at[0]:.3f} | {at[1]:.3f} | "
                          f"{at[2]:.3f} | {c['wall_clock_h'][-1]:.2f} |")
         lines += ["", "![learning curves](learning_curves.png)"]
+    if results.get("reference_checks"):
+        lines += ["", "## Reference models on other held-out episodes", "",
+                  "| model | env | seeds | score there | committed score | committed 95% CI | inside |",
+                  "| --- | --- | --- | --- | --- | --- | --- |"]
+        for c in results["reference_checks"]:
+            lo, hi = c["committed_ci95"]
+            lines.append(f"| `{c['model']}` | {c['env']} | {c['seed']}-{c['seed'] + c['episodes'] - 1} | "
+                         f"{c['score']:.3f} | {c['committed']:.3f} | [{lo:.3f}, {hi:.3f}] | "
+                         f"{'yes' if c['inside'] else 'NO'} |")
     lines += ["", f"Compute: {results['total_env_steps']:,} env steps, {results['total_wall_clock_s'] / 3600:.1f} h of "
               "training wall-clock summed over runs.", "", "![performance profile](benchmark_profile.png)"]
     return "\n".join(lines) + "\n"
@@ -544,9 +554,29 @@ def export_reference_models(results: dict[str, Any], models_dir: Path) -> list[P
                 shutil.copyfile(src.parent / extra, models_dir / f"{name}{suffix}")
         if (src.parent / "tb").is_dir():
             shutil.copytree(src.parent / "tb", models_dir / f"{name}.tb", dirs_exist_ok=True)
-        row.update(reference_model=str(dst), reference_seed=pick["seed"], reference_score=pick["score_value"])
+        row.update(reference_model=str(dst), reference_seed=pick["seed"], reference_score=pick["score_value"],
+                   reference_score_ci95=pick["score_ci95"])
         written.append(dst)
     return written
+
+
+def verify_reference_models(results: dict[str, Any], seed: int, episodes: int | None = None) -> list[dict[str, Any]]:
+    """Each exported reference model (`export_reference_models`) replayed on other held-out episodes (seeds
+    ``seed``, ``seed + 1``, ...): its score there and whether it lands inside the 95 % interval of its
+    committed row's score (its run's, over the benchmark's episodes)."""
+    checks = []
+    for row in results["rows"]:
+        if not row.get("reference_model"):
+            continue
+        (spec,) = parse_agents(f"{row['algo']}={row['reference_model']}")
+        again = evaluate_agent(spec, row["env"], episodes or row["episodes"], seed, row.get("world_kwargs") or None)
+        score, _ = _score(again, row["env"], row.get("world_kwargs"))
+        lo, hi = row["reference_score_ci95"]
+        checks.append({"model": row["reference_model"], "env": row["env"], "seed": seed,
+                       "episodes": episodes or row["episodes"], "score": score, "committed": row["reference_score"],
+                       "committed_ci95": [lo, hi], "inside": bool(lo <= score <= hi)})
+    results["reference_checks"] = checks
+    return checks
 
 
 def write_results(results: dict[str, Any], out: Path) -> None:

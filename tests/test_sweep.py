@@ -416,7 +416,7 @@ def test_the_report_counts_a_trial_finished_after_the_sweep_recorded_it(killed_s
 
 def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_sweep, tmp_path):
     out = cli("evaluate.py", "--benchmark", str(killed_sweep["out"]), "--episodes", "3", "--out", str(tmp_path),
-              "--export-models", str(tmp_path / "models"))
+              "--export-models", str(tmp_path / "models"), "--verify-seed", "20000")
     assert out.returncode == 0, out.stderr
     results = json.loads((tmp_path / "benchmark.json").read_text())
     rows = {r["agent"]: r for r in results["rows"]}
@@ -439,6 +439,11 @@ def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_
     assert ppo["reference_seed"] in ppo["seeds"]
     again = evaluate_agent(parse_agents(f"ppo={ref}")[0], "AmphibianHuntEasy-v1", 3, 10000)
     assert round(again["capture_rate"], 4) == ppo["per_seed_capture_rate"][ppo["seeds"].index(ppo["reference_seed"])]
+    (check,) = results["reference_checks"]  # the exported model replayed on other episodes
+    fresh = evaluate_agent(parse_agents(f"ppo={ref}")[0], "AmphibianHuntEasy-v1", 3, 20000)
+    assert check["model"] == str(ref) and check["score"] == fresh["capture_rate"] and check["seed"] == 20000
+    lo, hi = check["committed_ci95"]
+    assert check["inside"] == (lo <= fresh["capture_rate"] <= hi)
     servo = rows["classical"]["score_value"]
     share = np.mean([(s > servo) + 0.5 * (s == servo) for s in ppo["per_seed_score"]])
     assert ppo["probability_of_improvement"] == pytest.approx(share, abs=1e-4)
@@ -458,7 +463,8 @@ def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_
     for bad in (["--benchmark", str(tmp_path / "nope")],
                 ["--benchmark", str(killed_sweep["out"]), "--agents", "servo"],
                 ["--benchmark", str(killed_sweep["out"]), "--robustness", "0,2"],
-                ["--export-models", str(tmp_path / "m")]):
+                ["--export-models", str(tmp_path / "m")],
+                ["--benchmark", str(killed_sweep["out"]), "--verify-seed", "5"]):
         out = cli("evaluate.py", *bad)
         assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, out.stderr
 
