@@ -414,7 +414,7 @@ def test_the_report_counts_a_trial_finished_after_the_sweep_recorded_it(killed_s
     assert [r["trial"] for r in report["retried"]] == [KILLED]
 
 
-def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_sweep, tmp_path):
+def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_sweep, tmp_path, capsys):
     out = cli("evaluate.py", "--benchmark", str(killed_sweep["out"]), "--episodes", "3", "--out", str(tmp_path),
               "--export-models", str(tmp_path / "models"), "--verify-seed", "20000")
     assert out.returncode == 0, out.stderr
@@ -465,8 +465,11 @@ def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_
                 ["--benchmark", str(killed_sweep["out"]), "--robustness", "0,2"],
                 ["--export-models", str(tmp_path / "m")],
                 ["--benchmark", str(killed_sweep["out"]), "--verify-seed", "5"]):
-        out = cli("evaluate.py", *bad)
-        assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, out.stderr
+        import evaluate  # in-process: the same main() the CLI runs, without a new interpreter per case
+
+        assert evaluate.main(bad) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("evaluate.py: error: ") and len(err.strip().splitlines()) == 1, err
 
 
 def test_probability_of_improvement_and_the_performance_profile_count_runs():
