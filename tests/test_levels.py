@@ -80,6 +80,13 @@ def test_bad_levels_are_value_errors_naming_the_keyword(kwargs, scenario, messag
         HuntingVectorEnv(2, scenario=scenario, **kwargs)
 
 
+def test_rendering_asks_for_one_severity():
+    vec = HuntingVectorEnv(2, scenario="leaves", render_mode="rgb_array", severity_levels=[0.0, 1.0])
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match="make the env with severity=, not severity_levels="):
+        vec.render()
+
+
 def test_training_takes_the_levels_and_an_evaluation_leaves_them_out(tmp_path):
     assert parse_env_kwargs(["severity_levels=[0,0.5,1]"], "AmphibianHuntLeaves-v1") == {
         "severity_levels": [0, 0.5, 1]}

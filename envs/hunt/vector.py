@@ -146,6 +146,8 @@ class HuntingVectorEnv(VectorEnv):
         if self.render_mode != "rgb_array":
             gym.logger.warn("render() needs render_mode='rgb_array'")
             return None
+        if not isinstance(self._batch, HuntBatch):
+            raise ValueError("render() draws one severity's world: make the env with severity=, not severity_levels=")
         from .render_scene import render_frame
 
         return tuple(render_frame(self._batch, b) for b in range(self.num_envs))
