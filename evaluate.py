@@ -92,8 +92,10 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
             raise ConfigError(f"--robustness must be severities in [0, 1], comma-separated, got {args.robustness!r}")
     if args.robustness_episodes < 1:
         raise ConfigError(f"--robustness-episodes must be >= 1, got {args.robustness_episodes}")
+    if args.robustness_runs is not None and args.robustness_runs < 1:
+        raise ConfigError(f"--robustness-runs must be >= 1, got {args.robustness_runs}")
     results = build_results(dirs, args.episodes, args.seed, severities=severities,
-                            robustness_episodes=args.robustness_episodes)
+                            robustness_episodes=args.robustness_episodes, robustness_runs=args.robustness_runs)
     out = Path(args.out or "results")
     if args.export_models is not None:
         from pipeline.benchmark import export_reference_models
@@ -144,6 +146,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="with --benchmark: robustness curves at these severities (e.g. 0,0.5,1): the references "
                          "and the runs trained on each ladder tier or its base tier, evaluated over the severities")
     ap.add_argument("--robustness-episodes", type=int, default=100, help="episodes per robustness point")
+    ap.add_argument("--robustness-runs", type=int, default=None, metavar="N",
+                    help="robustness curves from each configuration's first N runs by seed (default: all)")
     ap.add_argument("--export-models", default=None, metavar="DIR",
                     help="with --benchmark: copy each configuration's median-seed run per tier into DIR (models/) "
                          "as CONFIGURATION-TIER.zip with its normalization stats, config and logs")

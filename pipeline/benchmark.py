@@ -227,12 +227,13 @@ def _curve(agent: str, trained: str, tier: str, severities: list[float], scores:
 
 
 def robustness(runs: list[dict[str, Any]], severities: list[float], episodes: int, seed: int,
-               reps: int = 5000) -> list[dict[str, Any]]:
+               reps: int = 5000, max_runs: int | None = None) -> list[dict[str, Any]]:
     """Robustness curves per ladder tier (safe-control-gym's protocol: train at nominal, evaluate over the
     severity sweep): the oracle and the best classical hunter, the runs trained on the tier (at their
     severity, 1 by default) and the runs trained on its base tier (severity 0's world: zero-shot), each
     evaluated at every severity on the same ``episodes``. The score is normalized by the bound where the
-    tier has one (not with evasion)."""
+    tier has one (not with evasion). ``max_runs``: each configuration's first runs by seed only (the curves
+    cost one evaluation per run, severity and tier)."""
     by: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
     for r in runs:
         by[(r["env"], r["configuration"])].append(r)
@@ -251,7 +252,8 @@ def robustness(runs: list[dict[str, Any]], severities: list[float], episodes: in
             per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed)]) for s in severities]
             curves.append(_curve(name, "-", tier, severities, per_s, normalized, reps, seed))
         for label, trained, rs in sources:
-            specs = [parse_agents(f"{r['algo']}={r['model']}")[0] for r in sorted(rs, key=lambda r: r["seed"])]
+            chosen = sorted(rs, key=lambda r: r["seed"])[:max_runs]
+            specs = [parse_agents(f"{r['algo']}={r['model']}")[0] for r in chosen]
             per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed) for spec in specs])
                      for s in severities]
             curves.append(_curve(label, trained, tier, severities, per_s, normalized, reps, seed))
@@ -306,7 +308,7 @@ def plot_robustness(curves: list[dict[str, Any]], path: Path) -> None:
 
 def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int | None = None,
                   reps: int = 5000, severities: list[float] | None = None,
-                  robustness_episodes: int = 100) -> dict[str, Any]:
+                  robustness_episodes: int = 100, robustness_runs: int | None = None) -> dict[str, Any]:
     if not sweep_dirs:
         raise ConfigError("--benchmark needs at least one sweep dir")
     runs: list[dict[str, Any]] = []
@@ -336,13 +338,15 @@ def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int
             rows.append(row)
             verdicts.append({"env": env_id, "severity": row["severity"], "agent": label,
                              "verdict": verdict(row, refs["classical"])})
-    curves = robustness(runs, severities, robustness_episodes, runs[0]["eval_seed"], reps) if severities else []
+    curves = (robustness(runs, severities, robustness_episodes, runs[0]["eval_seed"], reps, robustness_runs)
+              if severities else [])
     learning = [c for c in (learning_curves(label, group, reps) for (_, _, _, label), group in groups.items())
                 if c is not None]
     return {"episodes": runs[0]["episodes"], "eval_seed": runs[0]["eval_seed"], "bootstrap_reps": reps,
             "learning_curves": learning,
             "sweeps": [str(d) for d in sweep_dirs], "rows": rows, "verdicts": verdicts, "runs": runs,
             "robustness": curves, "robustness_episodes": robustness_episodes if curves else None,
+            "robustness_runs": robustness_runs if curves else None,
             "total_env_steps": int(sum(r["env_steps"] for r in runs)),
             "total_wall_clock_s": round(sum(r["wall_clock_s"] for r in runs), 1)}
 
@@ -440,7 +444,9 @@ def markdown(results: dict[str, Any]) -> str:
     if results.get("robustness"):
         lines += ["", "## Robustness curves", "",
                   f"{results['robustness_episodes']} held-out episodes per point; IQM over runs (95 % stratified "
-                  "bootstrap) of the normalized score (the score with evasion, which has no bound).", "",
+                  "bootstrap) of the normalized score (the score with evasion, which has no bound); "
+                  + ("every run" if not results.get("robustness_runs") else
+                     f"each configuration's first {results['robustness_runs']} runs by seed") + ".", "",
                   "| tier | agent | trained on | " + " | ".join(f"severity {s:g}" for s in
                                                            results["robustness"][0]["severities"]) + " |",
                   "| --- | --- | --- | " + " | ".join("---" for _ in results["robustness"][0]["severities"]) + " |"]

@@ -14,8 +14,8 @@ MODEL = "models/ppo-standard.zip"  # trained on AmphibianHunt-v1, the erratic ti
 
 def test_a_base_tiers_run_is_evaluated_zero_shot_over_the_ladder_tiers_severities(tmp_path):
     runs = [{"env": "AmphibianHunt-v1", "configuration": "ppo", "severity": None, "algo": "ppo", "model": MODEL,
-             "seed": 0}]
-    curves = robustness(runs, [0.0, 1.0], episodes=3, seed=10000, reps=200)
+             "seed": s} for s in (1, 0)]
+    curves = robustness(runs, [0.0, 1.0], episodes=3, seed=10000, reps=200, max_runs=1)  # seed 0's run only
     erratic = [c for c in curves if c["tier"] == "erratic"]
     assert [c["agent"] for c in erratic] == ["oracle", "classical", "ppo"]
     assert {c["tier"] for c in curves} == {"erratic", "evasive"}  # the standard-based tiers only
