@@ -90,13 +90,15 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
             severities = []
         if not severities or not all(0.0 <= x <= 1.0 for x in severities):
             raise ConfigError(f"--robustness must be severities in [0, 1], comma-separated, got {args.robustness!r}")
-    if args.robustness_episodes < 1:
+    robustness_episodes = 100 if args.robustness_episodes is None else args.robustness_episodes
+    if robustness_episodes < 1:
         raise ConfigError(f"--robustness-episodes must be >= 1, got {args.robustness_episodes}")
     if args.robustness_runs is not None and args.robustness_runs < 1:
         raise ConfigError(f"--robustness-runs must be >= 1, got {args.robustness_runs}")
     results = build_results(dirs, args.episodes, args.seed, severities=severities,
-                            robustness_episodes=args.robustness_episodes, robustness_runs=args.robustness_runs)
+                            robustness_episodes=robustness_episodes, robustness_runs=args.robustness_runs)
     out = Path(args.out or "results")
+    write_results(results, out)  # first: an export that fails loses none of the evaluations
     if args.export_models is not None:
         from pipeline.benchmark import export_reference_models
 
@@ -106,9 +108,9 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
             from pipeline.benchmark import verify_reference_models
 
             for c in verify_reference_models(results, args.verify_seed):
-                print(f"{c['model']}: {c['score']:.3f} on seeds {c['seed']}+ "
-                      f"({'inside' if c['inside'] else 'OUTSIDE'} [{c['committed_ci95'][0]:.3f}, "
-                      f"{c['committed_ci95'][1]:.3f}])")
+                lo, hi = c["agreement_interval"]
+                print(f"{c['model']}: {c['score']:.3f} on seeds {c['seed']}+ against {c['committed']:.3f} "
+                      f"({'reproduced' if c['reproduced'] else 'NOT reproduced'}: [{lo:.3f}, {hi:.3f}])")
     write_results(results, out)
     for v in results["verdicts"]:
         print(v["verdict"], f"({v['env']})")
@@ -145,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--robustness", default=None, metavar="SEVERITIES",
                     help="with --benchmark: robustness curves at these severities (e.g. 0,0.5,1): the references "
                          "and the runs trained on each ladder tier or its base tier, evaluated over the severities")
-    ap.add_argument("--robustness-episodes", type=int, default=100, help="episodes per robustness point")
+    ap.add_argument("--robustness-episodes", type=int, default=None, help="episodes per robustness point (100)")
     ap.add_argument("--robustness-runs", type=int, default=None, metavar="N",
                     help="robustness curves from each configuration's first N runs by seed (default: all)")
     ap.add_argument("--export-models", default=None, metavar="DIR",
@@ -166,14 +168,25 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--seed must be in [0, 2**32 - 1 - episodes], got {args.seed}")
         if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():
             raise ConfigError(f"--out {args.out} is a file, not a folder")
-        if args.benchmark is None and (args.robustness is not None or args.export_models is not None):
-            raise ConfigError(f"{'--robustness' if args.robustness is not None else '--export-models'} only "
-                              "applies with --benchmark")
+        given = {"--robustness": args.robustness is not None, "--export-models": args.export_models is not None,
+                 "--robustness-episodes": args.robustness_episodes is not None,
+                 "--robustness-runs": args.robustness_runs is not None, "--verify-seed": args.verify_seed is not None}
+        if args.benchmark is None and any(given.values()):
+            raise ConfigError(f"{next(k for k, v in given.items() if v)} only applies with --benchmark")
+        for flag in ("--robustness-episodes", "--robustness-runs"):
+            if given[flag] and not given["--robustness"]:
+                raise ConfigError(f"{flag} only applies with --robustness")
         if args.verify_seed is not None and args.export_models is None:
             raise ConfigError("--verify-seed only applies with --export-models")
+        if args.verify_seed is not None and not 0 <= args.verify_seed <= 2**32 - 1 - (args.episodes or 200):
+            raise ConfigError(f"--verify-seed must be in [0, 2**32 - 1 - episodes], got {args.verify_seed}")
+        if args.export_models is not None and Path(args.export_models).exists() and \
+                not Path(args.export_models).is_dir():
+            raise ConfigError(f"--export-models {args.export_models} is a file, not a folder")
         if args.benchmark is not None:
             if args.sweep is not None or args.video or args.env_kwargs or args.agents is not None or args.env:
-                raise ConfigError("--benchmark takes only --episodes, --seed, --out, --robustness and --export-models")
+                raise ConfigError("--benchmark takes only --episodes, --seed, --out, --robustness, "
+                                  "--robustness-episodes, --robustness-runs, --export-models and --verify-seed")
             return evaluate_benchmark_cli(args)
         if args.sweep is not None:
             if args.video or args.env_kwargs:

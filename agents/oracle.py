@@ -67,6 +67,9 @@ def hunt_batch(env: Any):
     """(owner, HuntBatch) of a (wrapped) single or native vector env: the env object that holds the batch."""
     for obj in (env, getattr(env, "unwrapped", None), getattr(env, "env", None), getattr(env, "venv", None)):
         batch = getattr(obj, "_batch", None)
+        if batch is not None and hasattr(batch, "batches"):  # severity_levels: one world per level
+            raise ValueError("OracleAgent and the bound need one severity: make the env with severity=, not "
+                             "severity_levels=")
         if batch is not None and hasattr(batch, "S"):
             return obj, batch
     raise ValueError("OracleAgent needs an AmphibianHunt env (HuntingEnv or HuntingVectorEnv, wrapped or not)")

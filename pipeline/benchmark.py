@@ -249,12 +249,12 @@ def robustness(runs: list[dict[str, Any]], severities: list[float], episodes: in
         normalized = not HuntConfig.from_kwargs(tier).world.evasive
         for name in ("oracle", "classical"):
             (spec,) = parse_agents(BEST_CLASSICAL[tier] if name == "classical" else name)
-            per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed)]) for s in severities]
+            per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed, normalized)]) for s in severities]
             curves.append(_curve(name, "-", tier, severities, per_s, normalized, reps, seed))
         for label, trained, rs in sources:
             chosen = sorted(rs, key=lambda r: r["seed"])[:max_runs]
             specs = [parse_agents(f"{r['algo']}={r['model']}")[0] for r in chosen]
-            per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed) for spec in specs])
+            per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed, normalized) for spec in specs])
                      for s in severities]
             curves.append(_curve(label, trained, tier, severities, per_s, normalized, reps, seed))
     return curves
@@ -267,11 +267,12 @@ def _trained_on(tier: str, run: dict[str, Any]) -> str:
     return f"{tier} at severity {run['severity']:g}"
 
 
-def _severity_score(spec: Any, env_id: str, severity: float, episodes: int, seed: int) -> float:
-    """An agent's normalized score (the score where there is no bound) on ``env_id`` at ``severity``."""
+def _severity_score(spec: Any, env_id: str, severity: float, episodes: int, seed: int, normalized: bool) -> float:
+    """An agent's score on ``env_id`` at ``severity``: normalized by the bound, or (``normalized`` False: the
+    tier has no bound at its harsher severities) the score itself at every severity, one measure a curve."""
     row = evaluate_agent(spec, env_id, episodes, seed, {**spec.env_kwargs, "severity": severity})
     score, norm = _score(row, env_id)
-    return score if norm is None else norm
+    return norm if normalized else score
 
 
 def plot_robustness(curves: list[dict[str, Any]], path: Path) -> None:
@@ -323,7 +324,7 @@ def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int
     names = defaultdict(set)
     for env_id, world, sweep, cname in groups:
         names[(env_id, world, cname)].add(sweep)
-    rows, verdicts = [], []
+    rows, verdicts, labelled = [], [], []
     for env_id, world in dict.fromkeys((e, w) for e, w, _, _ in groups):
         first = next(r for r in runs if r["env"] == env_id)
         kw = json.loads(world)
@@ -336,12 +337,12 @@ def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int
             row = _learned_row(label, sorted(group, key=lambda r: r["seed"]), refs["classical"], reps,
                                first["eval_seed"])
             rows.append(row)
+            labelled.append((label, group))
             verdicts.append({"env": env_id, "severity": row["severity"], "agent": label,
                              "verdict": verdict(row, refs["classical"])})
     curves = (robustness(runs, severities, robustness_episodes, runs[0]["eval_seed"], reps, robustness_runs)
               if severities else [])
-    learning = [c for c in (learning_curves(label, group, reps) for (_, _, _, label), group in groups.items())
-                if c is not None]
+    learning = [c for c in (learning_curves(label, group, reps) for label, group in labelled) if c is not None]
     return {"episodes": runs[0]["episodes"], "eval_seed": runs[0]["eval_seed"], "bootstrap_reps": reps,
             "learning_curves": learning,
             "sweeps": [str(d) for d in sweep_dirs], "rows": rows, "verdicts": verdicts, "runs": runs,
@@ -357,8 +358,9 @@ CURVE_POINTS = 40  # env-step grid of a learning curve
 def learning_curves(label: str, runs: list[dict[str, Any]], reps: int = 5000) -> dict[str, Any] | None:
     """A configuration's learning curve on one tier: each run's training capture rate (TensorBoard's
     charts/capture_rate: the training envs' finished episodes, stochastic policy) interpolated onto a common
-    env-step grid, the IQM over runs with a 95 % stratified bootstrap interval at each point; the wall-clock
-    axis maps each run's steps at its own average training speed (its wall-clock over its env steps)."""
+    env-step grid (from the latest first logged step to the earliest last one: no run is extrapolated), the
+    IQM over runs with a 95 % stratified bootstrap interval at each point; the wall-clock axis maps the steps
+    at the runs' mean training speed (wall-clock over env steps, averaged over the runs)."""
     from .evaluation import learning_curve
 
     curves = [(r, learning_curve(Path(r["model"]))) for r in runs]
@@ -366,7 +368,7 @@ def learning_curves(label: str, runs: list[dict[str, Any]], reps: int = 5000) ->
     if not curves:
         return None
     top = min(float(c[0][-1]) for _, c in curves)
-    grid = np.linspace(min(float(c[0][0]) for _, c in curves), top, CURVE_POINTS)
+    grid = np.linspace(max(float(c[0][0]) for _, c in curves), top, CURVE_POINTS)
     values = np.array([np.interp(grid, c[0], c[1]) for _, c in curves])  # (runs, points)
     points = [_ci(values[:, j], reps, j) if len(curves) > 1 else [float(values[0, j])] * 3
               for j in range(len(grid))]
@@ -468,13 +470,13 @@ def markdown(results: dict[str, Any]) -> str:
         lines += ["", "![learning curves](learning_curves.png)"]
     if results.get("reference_checks"):
         lines += ["", "## Reference models on other held-out episodes", "",
-                  "| model | env | seeds | score there | committed score | committed 95% CI | inside |",
+                  "| model | env | seeds | score there | committed score | 95 % agreement interval | reproduced |",
                   "| --- | --- | --- | --- | --- | --- | --- |"]
         for c in results["reference_checks"]:
-            lo, hi = c["committed_ci95"]
+            lo, hi = c["agreement_interval"]
             lines.append(f"| `{c['model']}` | {c['env']} | {c['seed']}-{c['seed'] + c['episodes'] - 1} | "
                          f"{c['score']:.3f} | {c['committed']:.3f} | [{lo:.3f}, {hi:.3f}] | "
-                         f"{'yes' if c['inside'] else 'NO'} |")
+                         f"{'yes' if c['reproduced'] else 'NO'} |")
     lines += ["", f"Compute: {results['total_env_steps']:,} env steps, {results['total_wall_clock_s'] / 3600:.1f} h of "
               "training wall-clock summed over runs.", "", "![performance profile](benchmark_profile.png)"]
     return "\n".join(lines) + "\n"
@@ -535,14 +537,19 @@ def median_run(runs: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def export_reference_models(results: dict[str, Any], models_dir: Path) -> list[Path]:
-    """Copy each learned row's median-seed run into ``models_dir`` as ``<configuration>-<tier>.zip`` with its
-    VecNormalize statistics, config and TensorBoard logs beside it (`evaluate.py` finds them from the zip's
-    path, as for the committed models), and note it in the row (reference_model, reference_seed)."""
+    """Copy each learned row's median-seed run into ``models_dir`` as ``<configuration>-<tier>.zip`` (its
+    label's, with ``-severity<s>`` off a ladder tier's default) with its VecNormalize statistics, config and
+    TensorBoard logs beside it (`evaluate.py` finds them from the zip's path, as for the committed models),
+    and note it in the row (reference_model, reference_seed). A model of the same name there is replaced
+    whole (zip, statistics, config, logs: nothing of the old one stays beside the new); two rows that would
+    share a name are a ConfigError."""
     import shutil
 
     models_dir = Path(models_dir)
+    if models_dir.exists() and not models_dir.is_dir():
+        raise ConfigError(f"--export-models {models_dir} is a file, not a folder")
     models_dir.mkdir(parents=True, exist_ok=True)
-    written = []
+    written: list[Path] = []
     for row in results["rows"]:
         if row["kind"] != "learned":
             continue
@@ -550,16 +557,21 @@ def export_reference_models(results: dict[str, Any], models_dir: Path) -> list[P
                 and r["sweep"] == row["sweep"] and r["world_kwargs"] == row["world_kwargs"]]
         pick = median_run(runs)
         src = Path(pick["model"])
-        name = f"{row['configuration']}-{TIER_OF[row['env']]}"
+        name = f"{row['agent'].replace('/', '-')}-{TIER_OF[row['env']]}"
         if row["severity"] is not None and row["severity"] != DEFAULT_SEVERITY:
             name += f"-severity{row['severity']:g}"
         dst = models_dir / f"{name}.zip"
+        if dst in written:
+            raise ConfigError(f"--export-models: two rows would both be {dst} (rename a configuration)")
+        for old in (dst, models_dir / f"{name}.vecnormalize.pkl", models_dir / f"{name}.config.yaml"):
+            old.unlink(missing_ok=True)
+        shutil.rmtree(models_dir / f"{name}.tb", ignore_errors=True)
         shutil.copyfile(src, dst)
         for extra, suffix in (("vecnormalize.pkl", ".vecnormalize.pkl"), ("config.yaml", ".config.yaml")):
             if (src.parent / extra).is_file():
                 shutil.copyfile(src.parent / extra, models_dir / f"{name}{suffix}")
         if (src.parent / "tb").is_dir():
-            shutil.copytree(src.parent / "tb", models_dir / f"{name}.tb", dirs_exist_ok=True)
+            shutil.copytree(src.parent / "tb", models_dir / f"{name}.tb")
         row.update(reference_model=str(dst), reference_seed=pick["seed"], reference_score=pick["score_value"],
                    reference_score_ci95=pick["score_ci95"])
         written.append(dst)
@@ -568,19 +580,32 @@ def export_reference_models(results: dict[str, Any], models_dir: Path) -> list[P
 
 def verify_reference_models(results: dict[str, Any], seed: int, episodes: int | None = None) -> list[dict[str, Any]]:
     """Each exported reference model (`export_reference_models`) replayed on other held-out episodes (seeds
-    ``seed``, ``seed + 1``, ...): its score there and whether it lands inside the 95 % interval of its
-    committed row's score (its run's, over the benchmark's episodes)."""
+    ``seed``, ``seed + 1``, ...; a ConfigError where they overlap the benchmark's): its score there, and
+    whether it reproduces the committed one: the difference of two means over independent episodes lies
+    within 1.96 sqrt(se_committed^2 + se_fresh^2), each standard error read off its 95 % bootstrap interval
+    over episodes (half its width / 1.96). (The committed interval itself would fail an unchanged model about
+    one time in six: a fresh mean scatters sqrt(2) times as far from the old as the old from the truth.)"""
     checks = []
     for row in results["rows"]:
         if not row.get("reference_model"):
             continue
+        n = episodes or row["episodes"]
+        if seed < row["eval_seed"] + row["episodes"] and row["eval_seed"] < seed + n:
+            raise ConfigError(f"--verify-seed {seed}: episodes {seed}-{seed + n - 1} overlap the benchmark's "
+                              f"{row['eval_seed']}-{row['eval_seed'] + row['episodes'] - 1}; use other seeds")
         (spec,) = parse_agents(f"{row['algo']}={row['reference_model']}")
-        again = evaluate_agent(spec, row["env"], episodes or row["episodes"], seed, row.get("world_kwargs") or None)
+        again = evaluate_agent(spec, row["env"], n, seed, row.get("world_kwargs") or None)
         score, _ = _score(again, row["env"], row.get("world_kwargs"))
-        lo, hi = row["reference_score_ci95"]
-        checks.append({"model": row["reference_model"], "env": row["env"], "seed": seed,
-                       "episodes": episodes or row["episodes"], "score": score, "committed": row["reference_score"],
-                       "committed_ci95": [lo, hi], "inside": bool(lo <= score <= hi)})
+        fresh_ci, _ = _score_cis(again, row["env"], row.get("world_kwargs"))
+        committed = row["reference_score"]
+        se_old = (row["reference_score_ci95"][1] - row["reference_score_ci95"][0]) / (2 * 1.96)
+        se_new = (fresh_ci[1] - fresh_ci[0]) / (2 * 1.96)
+        half = 1.96 * float(np.hypot(se_old, se_new))
+        checks.append({"model": row["reference_model"], "env": row["env"], "seed": seed, "episodes": n,
+                       "score": score, "score_ci95": fresh_ci, "committed": committed,
+                       "committed_ci95": row["reference_score_ci95"],
+                       "agreement_interval": [committed - half, committed + half],
+                       "reproduced": bool(abs(score - committed) <= half)})
     results["reference_checks"] = checks
     return checks
 

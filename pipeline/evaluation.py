@@ -206,6 +206,9 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
     episodes on stderr."""
     max_steps = gym.spec(env_id).max_episode_steps  # the registered time limit
     kwargs = {**spec.env_kwargs, **(env_kwargs or {})}
+    if "severity_levels" in kwargs:
+        raise ConfigError("env kwargs: severity_levels is a training distribution; evaluate at one severity "
+                          "(severity=...)")
     try:
         env = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point", **kwargs)
     except (TypeError, ValueError) as exc:

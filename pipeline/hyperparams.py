@@ -78,9 +78,11 @@ def check_env_kwargs(kwargs: dict[str, Any], env_id: str) -> None:
         if "severity_levels" in rest:  # a training distribution over severities (`envs.hunt.levels`)
             from envs.hunt.levels import check_levels
 
-            check_levels(TIER_OF[env_id], rest.pop("severity_levels"))
+            levels = check_levels(TIER_OF[env_id], rest.pop("severity_levels"))
             if "severity" in rest:
                 raise ValueError("severity_levels replaces severity: give one of them")
+            for s in levels:  # the other keywords must fit every level's world
+                HuntConfig.from_kwargs(TIER_OF[env_id], severity=s, **rest)
         HuntConfig.from_kwargs(TIER_OF[env_id], **rest)
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"--env-kwargs: {exc}") from exc

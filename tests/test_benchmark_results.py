@@ -36,3 +36,79 @@ def test_a_base_tiers_run_is_evaluated_zero_shot_over_the_ladder_tiers_severitie
     write_results(results, tmp_path)
     assert (tmp_path / "robustness.png").stat().st_size > 1000
     assert np.isfinite(ppo["iqm"]).all()
+
+
+def _fake_run(tmp_path, name, stats=True):
+    run = tmp_path / "runs" / name
+    (run / "tb" / "PPO_1").mkdir(parents=True)
+    (run / "model.zip").write_bytes(b"new model " + name.encode())
+    (run / "config.yaml").write_text("algo: ppo\n")
+    (run / "tb" / "PPO_1" / "events.out.tfevents.new").write_text("new")
+    if stats:
+        (run / "vecnormalize.pkl").write_bytes(b"stats")
+    return run
+
+
+def _results(runs):
+    rows = [{"kind": "learned", "agent": r["configuration"], "configuration": r["configuration"], "sweep": r["sweep"],
+             "env": "AmphibianHuntEasy-v1", "severity": None, "world_kwargs": {}} for r in runs]
+    return {"rows": rows, "runs": runs}
+
+
+def test_an_export_replaces_a_model_whole_and_refuses_two_rows_of_one_name(tmp_path):
+    import pytest
+
+    from agents.errors import ConfigError
+    from pipeline.benchmark import export_reference_models
+
+    models = tmp_path / "models"
+    models.mkdir()
+    for stale in ("ppo-easy.zip", "ppo-easy.vecnormalize.pkl", "ppo-easy.config.yaml"):
+        (models / stale).write_text("old")
+    (models / "ppo-easy.tb" / "PPO_1").mkdir(parents=True)
+    (models / "ppo-easy.tb" / "PPO_1" / "events.out.tfevents.old").write_text("old")
+    run = _fake_run(tmp_path, "a", stats=False)
+    r = {"env": "AmphibianHuntEasy-v1", "configuration": "ppo", "sweep": "s", "world_kwargs": {}, "seed": 0,
+         "score_value": 0.5, "score_ci95": [0.4, 0.6], "model": str(run / "model.zip")}
+    results = _results([r])
+    (path,) = export_reference_models(results, models)
+    assert path.read_bytes() == b"new model a" and (models / "ppo-easy.config.yaml").read_text() == "algo: ppo\n"
+    assert not (models / "ppo-easy.vecnormalize.pkl").exists()  # the old model's statistics do not stay
+    assert [p.name for p in (models / "ppo-easy.tb" / "PPO_1").iterdir()] == ["events.out.tfevents.new"]
+    assert results["rows"][0]["reference_seed"] == 0
+    twin = {**r, "sweep": "t"}
+    with pytest.raises(ConfigError, match="two rows would both be"):
+        export_reference_models(_results([r, twin]), models)
+
+
+def test_bad_benchmark_flags_are_one_line_errors_before_any_work(tmp_path, capsys):
+    import evaluate
+
+    (tmp_path / "file").write_text("x")
+    for argv, needle in ((["--robustness-runs", "2"], "--robustness-runs only applies with --benchmark"),
+                         (["--benchmark", str(tmp_path), "--robustness-runs", "2"],
+                          "--robustness-runs only applies with --robustness"),
+                         (["--benchmark", str(tmp_path), "--export-models", "m", "--verify-seed", "-1"],
+                          "--verify-seed must be in"),
+                         (["--benchmark", str(tmp_path), "--export-models", str(tmp_path / "file")],
+                          "is a file, not a folder"),
+                         (["--env-kwargs", "severity_levels=[0,1]", "--env", "AmphibianHuntLeaves-v1"],
+                          "severity_levels is a training distribution")):
+        assert evaluate.main(argv) == 2
+        err = capsys.readouterr().err
+        assert needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_the_levels_observations_follow_any_order_of_envs_and_the_oracle_refuses_them():
+    import pytest
+
+    from agents import OracleAgent
+    from envs.hunt.vector import HuntingVectorEnv
+
+    vec = HuntingVectorEnv(6, scenario="leaves", max_episode_steps=1500, severity_levels=[0.0, 1.0])
+    obs, _ = vec.reset(seed=2)
+    order = np.array([4, 1, 5, 0])
+    np.testing.assert_array_equal(vec._batch.observations(order), obs[order])
+    assert vec._batch.observations(np.array([], dtype=int)).shape == (0, obs.shape[1])
+    with pytest.raises(ValueError, match="need one severity"):
+        OracleAgent.from_env(vec)

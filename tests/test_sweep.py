@@ -442,8 +442,8 @@ def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_
     (check,) = results["reference_checks"]  # the exported model replayed on other episodes
     fresh = evaluate_agent(parse_agents(f"ppo={ref}")[0], "AmphibianHuntEasy-v1", 3, 20000)
     assert check["model"] == str(ref) and check["score"] == fresh["capture_rate"] and check["seed"] == 20000
-    lo, hi = check["committed_ci95"]
-    assert check["inside"] == (lo <= fresh["capture_rate"] <= hi)
+    lo, hi = check["agreement_interval"]
+    assert lo <= check["committed"] <= hi and check["reproduced"] == (lo <= fresh["capture_rate"] <= hi)
     servo = rows["classical"]["score_value"]
     share = np.mean([(s > servo) + 0.5 * (s == servo) for s in ppo["per_seed_score"]])
     assert ppo["probability_of_improvement"] == pytest.approx(share, abs=1e-4)

@@ -4,7 +4,8 @@
 # robustness curves compare the three.
 #   python train.py --sweep configs/sweeps/benchmark-robust.yaml    # -> runs/sweeps/benchmark-robust/
 #   python evaluate.py --benchmark runs/sweeps/benchmark-ppo runs/sweeps/benchmark-robust --robustness 0,0.5,1
-# Budget: 3M env steps per run as the PPO grid (~17 min per trial two at a time): 30 trials, ~4.5 h.
+# Budget: 3M env steps per run as the PPO grid (17-23 min per trial two at a time, measured on benchmark-ppo's
+# hard runs): 30 trials, ~5-6 h.
 name: benchmark-robust
 seeds: [0, 1, 2, 3, 4]
 envs: [AmphibianHuntLeaves-v1, AmphibianHuntCanopy-v1, AmphibianHuntWaves-v1, AmphibianHuntDusk-v1,

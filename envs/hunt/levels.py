@@ -90,8 +90,14 @@ class SeverityLevels:
         return HuntBatch.terminated(self)
 
     def observations(self, idx: slice | np.ndarray = slice(None)):
-        rows = np.arange(self.n)[idx]
-        parts = [(np.searchsorted(rows, r), batch.observations(r)) for batch, r in self._rows(rows)]
+        rows = np.atleast_1d(np.arange(self.n)[idx])
+        parts = []
+        for lv, batch in enumerate(self.batches):
+            where = np.flatnonzero(self.level[rows] == lv)  # positions in rows, whatever their order
+            if where.size:
+                parts.append((where, batch.observations(rows[where])))
+        if not parts:  # nothing asked: the empty shape
+            return self.batches[0].observations(rows)
         first = parts[0][1]
         if isinstance(first, dict):
             out = {k: np.empty((len(rows), *v.shape[1:]), dtype=v.dtype) for k, v in first.items()}
