@@ -369,7 +369,7 @@ def reachability_counts(model: ReachModel, pos: np.ndarray, vel: np.ndarray, ali
     With erratic flight (``model.erratic``) ``flight_noise`` (E, >= model.steps, K, 3) is required: the
     standard normals the env's insects fly on in steps 1, 2, ... (`envs.hunt.batch.HuntBatch.flight_noise`);
     each episode's box drift and jump then come from the fastest velocities of its paths."""
-    return _reachability(model, pos, vel, alive, head, None, flight_noise)[0]
+    return reachability(model, pos, vel, alive, head, None, flight_noise)[0]
 
 
 def reachability_values(model: ReachModel, pos: np.ndarray, vel: np.ndarray, alive: np.ndarray,
@@ -377,20 +377,14 @@ def reachability_values(model: ReachModel, pos: np.ndarray, vel: np.ndarray, ali
     """(E, 2) float: per episode the value of the insects spawned and the most value any agent could catch
     (the same program as `reachability_counts`, each set of insects worth the sum of ``value`` (E, K), each
     insect's: the forage tier's prey kinds; all ones give the counts)."""
-    return _reachability(model, pos, vel, alive, head, value, flight_noise)[1]
+    return reachability(model, pos, vel, alive, head, value, flight_noise)[1]
 
 
 def reachability(model: ReachModel, pos: np.ndarray, vel: np.ndarray, alive: np.ndarray, head: np.ndarray,
                  value: np.ndarray | None = None,
                  flight_noise: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(counts (E, 3) int, values (E, 2) float): `reachability_counts` and `reachability_values` from one run
-    of the program (``value`` None: every insect worth 1)."""
-    return _reachability(model, pos, vel, alive, head, value, flight_noise)
-
-
-def _reachability(model: ReachModel, pos: np.ndarray, vel: np.ndarray, alive: np.ndarray, head: np.ndarray,
-                  value: np.ndarray | None, flight_noise: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-    """(counts (E, 3) int, values (E, 2) float): `reachability_counts` and `reachability_values`.
+    of the program (``value`` None: every insect worth 1).
 
     With erratic flight (``model.erratic``) ``flight_noise`` (E, >= model.steps, K, 3) is required: the
     standard normals the env's insects fly on in steps 1, 2, ... (`envs.hunt.batch.HuntBatch.flight_noise`);
