@@ -5,6 +5,7 @@ A sweep YAML (``configs/sweeps/NAME.yaml``)::
     name: headline                      # default: the file's stem
     seeds: [0, 1, 2, 3, 4]              # or a count: 5 means 0..4
     envs: [AmphibianHuntEasy-v1, AmphibianHunt-v1, AmphibianHuntHard-v1]
+    seeds_per_env: {AmphibianHuntHard-v1: 10}   # optional: these envs' seeds instead (a count or a list)
     configurations:                     # name -> train.py settings
       ppo: {algo: ppo, timesteps: 3000000}
       sac: {algo: sac, config: configs/sac.yaml, timesteps: 1000000, n_envs: 8, params: {learning_starts: 10000}}
@@ -16,6 +17,7 @@ A sweep YAML (``configs/sweeps/NAME.yaml``)::
     evaluation: {episodes: 100, seed: 10000}   # what evaluate.py --sweep uses by default
 
 Trials are named ``<configuration>-<env id>-s<seed>`` and run in ``<sweep dir>/trials/<name>/``.
+They start seed by seed (all cells' seed 0, then seed 1, ...), so a grid stopped early stays even.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from .hyperparams import TIER_OF, read_yaml
 from .training import DEFAULT_CONFIG, run_config
 
 ROOT = Path(__file__).resolve().parents[1]
-TOP_KEYS = {"name", "description", "seeds", "envs", "configurations", "trial", "resources", "max_failures",
+TOP_KEYS = {"name", "description", "seeds", "seeds_per_env", "envs", "configurations", "trial", "resources", "max_failures",
             "max_concurrent_trials", "evaluation"}
 CONFIG_KEYS = {"algo", "config", "timesteps", "n_envs", "params", "env_kwargs"}
 TRIAL_KEYS = {"checkpoint_every", "eval_every", "eval_episodes"}
@@ -99,25 +101,32 @@ def _config_path(value: Any, algo: str, where: Path) -> str:
     raise ConfigError(f"config file not found: {rel}")
 
 
+def _seed_list(value: Any, name: str) -> list[int]:
+    if isinstance(value, int) and not isinstance(value, bool):
+        value = list(range(_positive_int(value, name)))
+    if not isinstance(value, list) or not value:
+        raise ConfigError(f"{name} must be a count or a non-empty list of integers, got {value!r}")
+    value = [_positive_int(s, f"{name}[]", allow_zero=True) for s in value]
+    if len(set(value)) != len(value):
+        raise ConfigError(f"{name} must not repeat, got {value}")
+    return value
+
+
 def load_sweep(path: str | Path) -> Sweep:
     """Read and check a sweep file; ConfigError names the bad key (before any trial starts)."""
     path = Path(path)
     data = _mapping(read_yaml(path, "sweep file"), "sweep", TOP_KEYS)
     name = _check_name(data.get("name") or path.stem, "name")
-    seeds = data.get("seeds", 5)
-    if isinstance(seeds, int) and not isinstance(seeds, bool):
-        seeds = list(range(_positive_int(seeds, "seeds")))
-    if not isinstance(seeds, list) or not seeds:
-        raise ConfigError(f"seeds must be a count or a non-empty list of integers, got {seeds!r}")
-    seeds = [_positive_int(s, "seeds[]", allow_zero=True) for s in seeds]
-    if len(set(seeds)) != len(seeds):
-        raise ConfigError(f"seeds must not repeat, got {seeds}")
+    seeds = _seed_list(data.get("seeds", 5), "seeds")
     env_ids = data.get("envs")
     if not isinstance(env_ids, list) or not env_ids:
         raise ConfigError(f"envs must be a non-empty list of env ids, got {env_ids!r}")
     for env_id in env_ids:
         if env_id not in TIER_OF:
             raise ConfigError(f"unknown env id in envs: {env_id!r}; choose from {sorted(TIER_OF)}")
+    per_env = _mapping(data.get("seeds_per_env"), "seeds_per_env", set(env_ids))
+    env_seeds = {e: _seed_list(per_env[e], f"seeds_per_env.{e}") if e in per_env else seeds for e in env_ids}
+    order = list(dict.fromkeys(s for e in env_ids for s in env_seeds[e]))  # seed-major order, below
     configs = data.get("configurations")
     if not isinstance(configs, dict) or not configs:
         raise ConfigError("configurations must be a non-empty mapping of name -> settings")
@@ -166,7 +175,7 @@ def load_sweep(path: str | Path) -> Sweep:
         if env_kwargs is not None and not isinstance(env_kwargs, dict):
             raise ConfigError(f"{where}.env_kwargs must be a mapping of env keyword -> value, got {env_kwargs!r}")
         for env_id in env_ids:
-            for seed in seeds:
+            for seed in env_seeds[env_id]:
                 try:
                     cfg = run_config(algo, env_id, seed, timesteps, config_file, overrides, n_envs, **trial_opts,
                                      env_kwargs=env_kwargs)
@@ -175,6 +184,9 @@ def load_sweep(path: str | Path) -> Sweep:
                     raise ConfigError(text if text != str(exc) else f"{where}: {exc}") from exc
                 cfg["sweep"] = {"name": name, "configuration": cname}
                 trials.append(Trial(f"{cname}-{env_id}-s{seed}", str(cname), algo, env_id, seed, cfg))
+    # Seed-major order (Tune starts trials in this order): a grid stopped early, or finished across sessions,
+    # has every cell at the same seed count give or take one, instead of some tiers done and others empty.
+    trials.sort(key=lambda t: order.index(t.seed))
     names = [t.name for t in trials]
     if len(set(names)) != len(names):  # configuration keys 1 and "1", say
         dup = next(n for n in names if names.count(n) > 1)

@@ -229,11 +229,28 @@ def test_trial_names_and_configs_follow_the_grid(tmp_path):
     assert len(sweep.trials) == 2 * 2 * 3
     names = [t.name for t in sweep.trials]
     assert names[0] == "a-AmphibianHuntEasy-v1-s0" and names[-1] == "b-AmphibianHuntHard-v1-s2"
+    # seed-major: every cell gets seed 0 before any gets seed 1 (a grid run across sessions stays even)
+    assert names[:4] == ["a-AmphibianHuntEasy-v1-s0", "a-AmphibianHuntHard-v1-s0",
+                         "b-AmphibianHuntEasy-v1-s0", "b-AmphibianHuntHard-v1-s0"]
     a = next(t for t in sweep.trials if t.configuration == "a")
     ppo = yaml.safe_load((ROOT / "configs" / "ppo.yaml").read_text())["AmphibianHuntEasy-v1"]
     assert a.cfg["hyperparams"]["learning_rate"] == 0.001 and a.cfg["timesteps"] == ppo["n_timesteps"]
     assert Path(a.cfg["config_file"]).is_absolute()  # workers may run from another directory
     assert all(t.cfg["timesteps"] == 777 and t.algo == "sac" for t in sweep.trials if t.configuration == "b")
+
+
+def test_seeds_per_env_gives_one_env_more_seeds_and_a_stray_one_is_named(tmp_path):
+    spec = {**TINY, "seeds": 2, "envs": ["AmphibianHuntEasy-v1", "AmphibianHuntHard-v1"],
+            "seeds_per_env": {"AmphibianHuntHard-v1": 4}, "configurations": {"a": {"algo": "ppo"}}}
+    names = [t.name for t in load_sweep(write(tmp_path / "p.yaml", spec)).trials]
+    assert sorted(names) == sorted([f"a-AmphibianHuntEasy-v1-s{s}" for s in range(2)]
+                                   + [f"a-AmphibianHuntHard-v1-s{s}" for s in range(4)])
+    assert names[-2:] == ["a-AmphibianHuntHard-v1-s2", "a-AmphibianHuntHard-v1-s3"]  # still seed-major
+    stray = {**spec, "seeds_per_env": {"AmphibianHuntLeaves-v1": 3}}
+    with pytest.raises(ConfigError, match="seeds_per_env.AmphibianHuntLeaves-v1"):
+        load_sweep(write(tmp_path / "q.yaml", stray))
+    with pytest.raises(ConfigError, match="seeds_per_env.AmphibianHuntHard-v1 must not repeat"):
+        load_sweep(write(tmp_path / "r.yaml", {**spec, "seeds_per_env": {"AmphibianHuntHard-v1": [1, 1]}}))
 
 
 def test_a_configuration_sets_the_envs_keywords_and_a_bad_one_names_it(tmp_path):
