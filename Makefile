@@ -41,8 +41,11 @@ sweep: $(STAMP)
 demo: $(STAMP)
 	$(PY) -m envs.creature.demo
 
+# (the kernels compile once into numba's cache first: otherwise each test worker and each CLI a test starts
+# compiles them again, minutes on a fresh checkout)
 test: $(STAMP)
 	$(PY) -m ruff check .
+	$(PY) -m pipeline.warm_cache
 	$(PY) -m pytest -n 2 --dist loadgroup -q
 
 lint: $(STAMP)

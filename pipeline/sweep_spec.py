@@ -34,8 +34,8 @@ from .hyperparams import TIER_OF, read_yaml
 from .training import DEFAULT_CONFIG, run_config
 
 ROOT = Path(__file__).resolve().parents[1]
-TOP_KEYS = {"name", "description", "seeds", "seeds_per_env", "envs", "configurations", "trial", "resources", "max_failures",
-            "max_concurrent_trials", "evaluation"}
+TOP_KEYS = {"name", "description", "seeds", "seeds_per_env", "envs", "configurations", "trial", "resources",
+            "max_failures", "max_concurrent_trials", "evaluation"}
 CONFIG_KEYS = {"algo", "config", "timesteps", "n_envs", "params", "env_kwargs"}
 TRIAL_KEYS = {"checkpoint_every", "eval_every", "eval_episodes"}
 EVALUATION = {"episodes": 100, "seed": 10000}  # evaluate.py --sweep's defaults
