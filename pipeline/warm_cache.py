@@ -19,15 +19,15 @@ OBS_MODES = ("features", "measurements", "pixels", "state")
 
 
 def warm() -> float:
-    """Run a few steps through each kernel family: the env in every observation mode (with and without pixel
-    noise), the servo (both trackers), the oracle and the reachability bound. Returns the seconds it took."""
+    """Run a few steps through each kernel family: the env in every observation mode, the servo (both
+    trackers), the oracle and the reachability bound. Returns the seconds it took. (A config with another
+    ``max_insects`` has another state record type, which numba compiles anew.)"""
     import envs  # noqa: F401  (registers the ids)
     from pipeline.evaluation import evaluate_agent, parse_agents
 
     start = time.perf_counter()
-    # without pixel noise the kernels get a zero-noise array of another memory layout: numba compiles them anew
-    for mode, kw in [(m, {}) for m in OBS_MODES] + [(m, {"pixel_noise": 0.0}) for m in OBS_MODES]:
-        env = gym.make("AmphibianHuntForage-v1", obs_mode=mode, **kw)
+    for mode in OBS_MODES:
+        env = gym.make("AmphibianHuntForage-v1", obs_mode=mode)
         env.reset(seed=0)
         for _ in range(3):
             env.step(np.zeros(env.action_space.shape, env.action_space.dtype))

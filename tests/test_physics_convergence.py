@@ -2,8 +2,9 @@
 
 Each env step (40 RK4 substeps of 0.5 ms, contacts located inside them) is re-integrated from the same state
 and torque by `CreatureModel.step` at 0.1 ms, whose own convergence is checked against 0.05 ms.
-Trajectories: the servo, the committed PPO policy, uniform random and bang-bang torques, on every tier.
-Captures are checked against the insects' closest approach to the reference tip path.
+Trajectories: the servo, the committed PPO policy, uniform random and bang-bang torques, on every base tier
+and on the current tier, whose moving water (held over each step) the reference takes too. Captures are
+checked against the insects' closest approach to the reference tip path.
 """
 
 from pathlib import Path
@@ -18,8 +19,9 @@ from agents.policy import PolicyAgent
 from envs.creature import CreatureModel
 from envs.hunt import HuntingEnv
 from envs.hunt.layout import N_DOF
+from envs.world.current import current_at
 
-TIERS = ("easy", "standard", "hard")
+TIERS = ("easy", "standard", "hard", "current")  # current: the water moves (the drag's other kernel)
 POLICIES = ("servo", "ppo", "random", "bang")
 MODELS = Path(__file__).resolve().parents[1] / "models"
 REF_SUBSTEPS = 200  # 0.1 ms
@@ -32,7 +34,7 @@ def _policy(name, env, rng, tier):
         agent = VisualServoAgent.from_env(env)
         return lambda obs, start: agent.predict(obs, episode_start=np.array([start]))[0]
     if name == "ppo":
-        policy = PolicyAgent.load(MODELS / f"ppo-{tier}.zip")
+        policy = PolicyAgent.load(MODELS / f"ppo-{'hard' if tier == 'current' else tier}.zip")
         return lambda obs, start: policy.predict(obs[None])[0][0]
     if name == "random":
         return lambda obs, start: rng.uniform(-1, 1, N_DOF)
@@ -45,20 +47,23 @@ def record(tier: str, policy: str, steps: int, seed: int) -> dict[str, np.ndarra
     rng = np.random.default_rng(seed)
     act = _policy(policy, env, rng, tier)
     obs, _ = env.reset(seed=seed)
-    rows = {k: [] for k in ("q", "qd", "tau", "q1", "pos", "vel", "alive", "alive1", "inside1", "captures")}
+    rows = {k: [] for k in ("q", "qd", "tau", "q1", "pos", "vel", "alive", "alive1", "inside1", "captures",
+                            "flow")}
     start = True
     for _ in range(steps):
         s = env.state
         q, qd = s["q"].copy(), s["qd"].copy()
         pos, vel, alive = s["pos"].copy(), s["vel"].copy(), s["alive"].astype(bool)
         before = int(s["captures"])
+        flow = current_at(s["current"], int(s["t"]) * env.config.control_dt)[0]  # held over the step
         obs, _, term, trunc, _ = env.step(act(obs, start))
         start = False
         s = env.state
         inside = (np.abs(s["pos"][:, :2]) <= env.config.world.arena_half_width).all(axis=1)  # else lost
-        for k, v in (("q", q), ("qd", qd), ("tau", s["tau"].copy()), ("q1", s["q"].copy()), ("pos", pos),
+        # the physics' generalized force: the actuators' and (a current) the water's acceleration's
+        for k, v in (("q", q), ("qd", qd), ("tau", s["tau"] + s["tau_water"]), ("q1", s["q"].copy()), ("pos", pos),
                      ("vel", vel), ("alive", alive), ("alive1", s["alive"].astype(bool)), ("inside1", inside),
-                     ("captures", int(s["captures"]) - before)):
+                     ("captures", int(s["captures"]) - before), ("flow", flow)):
             rows[k].append(v)
         if term or trunc:
             obs, _ = env.reset()
@@ -79,8 +84,8 @@ def test_the_reference_itself_is_converged(trajectories):
     """0.1 ms against 0.05 ms: the tip and the body agree to 1e-6 m on every recorded step."""
     for (tier, policy), tr in trajectories.items():
         m = tr["model"]
-        a = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, REF_SUBSTEPS)[0]
-        b = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, 2 * REF_SUBSTEPS)[0]
+        a = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, REF_SUBSTEPS, flow=tr["flow"])[0]
+        b = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, 2 * REF_SUBSTEPS, flow=tr["flow"])[0]
         tip = np.linalg.norm(m.tip_position(a) - m.tip_position(b), axis=-1).max()
         body = np.abs(a[:, :3] - b[:, :3]).max()
         assert tip <= 1e-6 and body <= 1e-6, (tier, policy, tip, body)
@@ -90,7 +95,7 @@ def test_every_env_step_follows_the_reference(trajectories):
     """Worst tip and body position error of one env step against the 0.1 ms reference: <= 1 mm."""
     for (tier, policy), tr in trajectories.items():
         m = tr["model"]
-        ref = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, REF_SUBSTEPS)[0]
+        ref = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, REF_SUBSTEPS, flow=tr["flow"])[0]
         tip = np.linalg.norm(m.tip_position(tr["q1"]) - m.tip_position(ref), axis=-1)
         body = np.linalg.norm(tr["q1"][:, :3] - ref[:, :3], axis=-1)
         assert tip.max() <= POSITION_BAR and body.max() <= POSITION_BAR, (tier, policy, tip.max(), body.max())
@@ -105,7 +110,7 @@ def _reference_closest(tr) -> np.ndarray:
     best = np.full(tr["alive"].shape, np.inf)
     tip = m.tip_position(q)
     for j in range(1, REF_SUBSTEPS + 1):
-        q, qd = m.step(q, qd, tr["tau"], h, 1)
+        q, qd = m.step(q, qd, tr["tau"], h, 1, flow=tr["flow"])
         new = m.tip_position(q)
         for s_frac in (0.5, 1.0):  # along the 0.1 ms chords: insects move too
             t = (j - 1 + s_frac) * h

@@ -1212,6 +1212,459 @@ def forward_dynamics_wet_locked(q, qd, tau, body, lock, out):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def forward_dynamics_wet_flow(q, qd, tau, body, flow, out):
+    """qdd = D^-1 (tau - C qd - g - B qd), D += diag(body.arm); False if D is not positive definite. Buoyancy and drag included. Drag relative to water moving at flow (3,), m/s."""
+    q1 = q[0]
+    q5 = q[3]
+    q6 = q[4]
+    q7 = q[5]
+    q8 = q[6]
+    q1d = qd[0]
+    q2d = qd[1]
+    q3d = qd[2]
+    q5d = qd[3]
+    q6d = qd[4]
+    q7d = qd[5]
+    q8d = qd[6]
+    m1 = body.m1
+    m2 = body.m2
+    I2 = body.I2
+    a4 = body.a4
+    gravity = body.gravity
+    b_q1 = body.damping[0]
+    b_q2 = body.damping[1]
+    b_q3 = body.damping[2]
+    b_q5 = body.damping[3]
+    b_q6 = body.damping[4]
+    b_q7 = body.damping[5]
+    b_q8 = body.damping[6]
+    w0_0 = body.w[0, 0]
+    w1_0 = body.w[1, 0]
+    w2_0 = body.w[2, 0]
+    w3_0 = body.w[3, 0]
+    w0_1 = body.w[0, 1]
+    w1_1 = body.w[1, 1]
+    w2_1 = body.w[2, 1]
+    w3_1 = body.w[3, 1]
+    flow_0 = flow[0]
+    flow_1 = flow[1]
+    flow_2 = flow[2]
+    x0 = m1 + m2
+    x1 = math.cos(q5)
+    x2 = q6*x1
+    x3 = q5 + q7
+    x4 = math.cos(x3)
+    x5 = q8*x4
+    x6 = m2*(x2 + x5)
+    x7 = math.sin(q5)
+    x8 = m2*x7
+    x9 = m2*x5
+    x10 = math.sin(x3)
+    x11 = m2*x10
+    x12 = q6*x7
+    x13 = m2*(q8*x10 + x12)
+    x14 = m2*x1
+    x15 = q8*x11
+    x16 = m2*x4
+    x17 = math.cos(q7)
+    x18 = m2*x17
+    x19 = q8*x18
+    x20 = q6*x19
+    x21 = I2 + m2*q8**2
+    x22 = math.sin(q7)
+    x23 = m2*x22
+    x24 = q8*x23
+    x25 = -x24
+    x26 = -m2*q8d*x4 + q7d*x15
+    x27 = submerged_fraction(q1, w3_0)
+    x28 = -flow_2 + q1d
+    x29 = -flow_1 + q3d
+    x30 = x29**2
+    x31 = flow_0 + q2d
+    x32 = -x31
+    x33 = -w1_0 - w2_0*math.sqrt(x28**2 + x30 + x32**2)
+    x34 = x1*x22 + x17*x7
+    x35 = q8*x34
+    x36 = x12 + x35
+    x37 = submerged_fraction(a4 + q1 + x36, w3_1)
+    x38 = -x1*x17 + x22*x7
+    x39 = -q8*x38
+    x40 = x2 + x39
+    x41 = -flow_2 + q1d + q5d*x40 + q6d*x7 + q7d*x39 + q8d*x34
+    x42 = q5d*x36 - q6d*x1 + q7d*q8*x34 + q8d*x38 - x31
+    x43 = -w1_1 - w2_1*math.sqrt(x30 + x41**2 + x42**2)
+    x44 = x37*(w0_1 + x41*x43)
+    x45 = q6d*x8
+    x46 = q7d*x9 + q8d*x11
+    x47 = x27*x33
+    x48 = x37*x43
+    x49 = x42*x48
+    x50 = m2*(q6 + q8*x17)
+    x51 = q6d*x50
+    x52 = q6*x17 + q8
+    x53 = m2*x52
+    x54 = q5d*x53
+    x55 = q6*x24
+    x56 = q5d*x55
+    x57 = q7d*x55
+    x58 = q5d*x23
+    x59 = q5d*x19
+    x60 = q7d*x19 + q8d*x23
+    x61 = m2*q8
+    x62 = q8d*x61
+    x63 = q7d*x61
+    x64 = q5d*x61 + x63
+    d0_0 = x0
+    d0_3 = x6
+    d0_4 = x8
+    d0_5 = x9
+    d0_6 = x11
+    d1_1 = x0
+    d1_3 = -x13
+    d1_4 = x14
+    d1_5 = -x15
+    d1_6 = x16
+    d2_2 = x0
+    d3_3 = m2*q6**2 + 2*x20 + x21
+    d3_4 = x25
+    d3_5 = x20 + x21
+    d3_6 = q6*x23
+    d4_4 = m2
+    d4_5 = x25
+    d4_6 = x18
+    d5_5 = x21
+    d6_6 = m2
+    h0 = b_q1*q1d + gravity*x0 + q5d*q6d*x14 + q5d*(m2*q6d*x1 - q5d*x13 - x26) + q7d*(-q5d*x15 - x26) + q8d*(q5d*x16 + q7d*x16) - x27*(w0_0 + x28*x33) - x44
+    h1 = b_q2*q2d - q5d*x45 + q5d*(-q5d*x6 - x45 - x46) + q7d*(-q5d*x9 - x46) + q8d*(-q5d*x11 - q7d*x11) + x32*x47 + x49
+    h2 = b_q3*q3d - x29*x47 - x29*x48
+    h3 = b_q5*q5d + gravity*x6 + q5d*x51 + q5d*(q8d*x53 + x51 - x57) + q7d*(m2*q8d*x52 - x56 - x57) + q8d*(q7d*x53 + x54) - x36*x49 - x40*x44
+    h4 = b_q6*q6d + gravity*x8 + q5d*(-q5d*x50 - x60) + q7d*(-x59 - x60) + q8d*(-q7d*x23 - x58) + x1*x49 - x44*x7
+    h5 = b_q7*q7d + gravity*x9 + q5d*(q6d*x19 + x56 + x62) + q6d*x59 + q7d*x62 + q8d*x64 - x35*x49 - x39*x44
+    h6 = b_q8*q8d + gravity*x11 + q5d*(m2*q6d*x22 - x54 - x63) + q6d*x58 - q7d*x64 - x34*x44 - x38*x49
+    d0_0 += body.arm[0]
+    d1_1 += body.arm[1]
+    d2_2 += body.arm[2]
+    d3_3 += body.arm[3]
+    d4_4 += body.arm[4]
+    d5_5 += body.arm[5]
+    d6_6 += body.arm[6]
+    D0 = d0_0
+    if not D0 > 1e-12 * d0_0:
+        return False
+    r0 = 1.0 / D0
+    L3_0 = (d0_3) * r0
+    L4_0 = (d0_4) * r0
+    L5_0 = (d0_5) * r0
+    L6_0 = (d0_6) * r0
+    D1 = d1_1
+    if not D1 > 1e-12 * d1_1:
+        return False
+    r1 = 1.0 / D1
+    L3_1 = (d1_3) * r1
+    L4_1 = (d1_4) * r1
+    L5_1 = (d1_5) * r1
+    L6_1 = (d1_6) * r1
+    D2 = d2_2
+    if not D2 > 1e-12 * d2_2:
+        return False
+    r2 = 1.0 / D2
+    D3 = d3_3 - L3_0 * L3_0 * D0 - L3_1 * L3_1 * D1
+    if not D3 > 1e-12 * d3_3:
+        return False
+    r3 = 1.0 / D3
+    L4_3 = (d3_4 - L4_0 * L3_0 * D0 - L4_1 * L3_1 * D1) * r3
+    L5_3 = (d3_5 - L5_0 * L3_0 * D0 - L5_1 * L3_1 * D1) * r3
+    L6_3 = (d3_6 - L6_0 * L3_0 * D0 - L6_1 * L3_1 * D1) * r3
+    D4 = d4_4 - L4_0 * L4_0 * D0 - L4_1 * L4_1 * D1 - L4_3 * L4_3 * D3
+    if not D4 > 1e-12 * d4_4:
+        return False
+    r4 = 1.0 / D4
+    L5_4 = (d4_5 - L5_0 * L4_0 * D0 - L5_1 * L4_1 * D1 - L5_3 * L4_3 * D3) * r4
+    L6_4 = (d4_6 - L6_0 * L4_0 * D0 - L6_1 * L4_1 * D1 - L6_3 * L4_3 * D3) * r4
+    D5 = d5_5 - L5_0 * L5_0 * D0 - L5_1 * L5_1 * D1 - L5_3 * L5_3 * D3 - L5_4 * L5_4 * D4
+    if not D5 > 1e-12 * d5_5:
+        return False
+    r5 = 1.0 / D5
+    L6_5 = (0.0 - L6_0 * L5_0 * D0 - L6_1 * L5_1 * D1 - L6_3 * L5_3 * D3 - L6_4 * L5_4 * D4) * r5
+    D6 = d6_6 - L6_0 * L6_0 * D0 - L6_1 * L6_1 * D1 - L6_3 * L6_3 * D3 - L6_4 * L6_4 * D4 - L6_5 * L6_5 * D5
+    if not D6 > 1e-12 * d6_6:
+        return False
+    r6 = 1.0 / D6
+    y0 = tau[0] - h0
+    y1 = tau[1] - h1
+    y2 = tau[2] - h2
+    y3 = tau[3] - h3 - L3_0 * y0 - L3_1 * y1
+    y4 = tau[4] - h4 - L4_0 * y0 - L4_1 * y1 - L4_3 * y3
+    y5 = tau[5] - h5 - L5_0 * y0 - L5_1 * y1 - L5_3 * y3 - L5_4 * y4
+    y6 = tau[6] - h6 - L6_0 * y0 - L6_1 * y1 - L6_3 * y3 - L6_4 * y4 - L6_5 * y5
+    x6 = y6 * r6
+    out[6] = x6
+    x5 = y5 * r5 - L6_5 * x6
+    out[5] = x5
+    x4 = y4 * r4 - L5_4 * x5 - L6_4 * x6
+    out[4] = x4
+    x3 = y3 * r3 - L4_3 * x4 - L5_3 * x5 - L6_3 * x6
+    out[3] = x3
+    x2 = y2 * r2
+    out[2] = x2
+    x1 = y1 * r1 - L3_1 * x3 - L4_1 * x4 - L5_1 * x5 - L6_1 * x6
+    out[1] = x1
+    x0 = y0 * r0 - L3_0 * x3 - L4_0 * x4 - L5_0 * x5 - L6_0 * x6
+    out[0] = x0
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def forward_dynamics_wet_flow_locked(q, qd, tau, body, flow, lock, out):
+    """qdd = D^-1 (tau - C qd - g - B qd), D += diag(body.arm); False if D is not positive definite. Buoyancy and drag included. Drag relative to water moving at flow (3,), m/s. Coordinates with lock[i] get qdd_i = 0."""
+    q1 = q[0]
+    q5 = q[3]
+    q6 = q[4]
+    q7 = q[5]
+    q8 = q[6]
+    q1d = qd[0]
+    q2d = qd[1]
+    q3d = qd[2]
+    q5d = qd[3]
+    q6d = qd[4]
+    q7d = qd[5]
+    q8d = qd[6]
+    m1 = body.m1
+    m2 = body.m2
+    I2 = body.I2
+    a4 = body.a4
+    gravity = body.gravity
+    b_q1 = body.damping[0]
+    b_q2 = body.damping[1]
+    b_q3 = body.damping[2]
+    b_q5 = body.damping[3]
+    b_q6 = body.damping[4]
+    b_q7 = body.damping[5]
+    b_q8 = body.damping[6]
+    w0_0 = body.w[0, 0]
+    w1_0 = body.w[1, 0]
+    w2_0 = body.w[2, 0]
+    w3_0 = body.w[3, 0]
+    w0_1 = body.w[0, 1]
+    w1_1 = body.w[1, 1]
+    w2_1 = body.w[2, 1]
+    w3_1 = body.w[3, 1]
+    flow_0 = flow[0]
+    flow_1 = flow[1]
+    flow_2 = flow[2]
+    x0 = m1 + m2
+    x1 = math.cos(q5)
+    x2 = q6*x1
+    x3 = q5 + q7
+    x4 = math.cos(x3)
+    x5 = q8*x4
+    x6 = m2*(x2 + x5)
+    x7 = math.sin(q5)
+    x8 = m2*x7
+    x9 = m2*x5
+    x10 = math.sin(x3)
+    x11 = m2*x10
+    x12 = q6*x7
+    x13 = m2*(q8*x10 + x12)
+    x14 = m2*x1
+    x15 = q8*x11
+    x16 = m2*x4
+    x17 = math.cos(q7)
+    x18 = m2*x17
+    x19 = q8*x18
+    x20 = q6*x19
+    x21 = I2 + m2*q8**2
+    x22 = math.sin(q7)
+    x23 = m2*x22
+    x24 = q8*x23
+    x25 = -x24
+    x26 = -m2*q8d*x4 + q7d*x15
+    x27 = submerged_fraction(q1, w3_0)
+    x28 = -flow_2 + q1d
+    x29 = -flow_1 + q3d
+    x30 = x29**2
+    x31 = flow_0 + q2d
+    x32 = -x31
+    x33 = -w1_0 - w2_0*math.sqrt(x28**2 + x30 + x32**2)
+    x34 = x1*x22 + x17*x7
+    x35 = q8*x34
+    x36 = x12 + x35
+    x37 = submerged_fraction(a4 + q1 + x36, w3_1)
+    x38 = -x1*x17 + x22*x7
+    x39 = -q8*x38
+    x40 = x2 + x39
+    x41 = -flow_2 + q1d + q5d*x40 + q6d*x7 + q7d*x39 + q8d*x34
+    x42 = q5d*x36 - q6d*x1 + q7d*q8*x34 + q8d*x38 - x31
+    x43 = -w1_1 - w2_1*math.sqrt(x30 + x41**2 + x42**2)
+    x44 = x37*(w0_1 + x41*x43)
+    x45 = q6d*x8
+    x46 = q7d*x9 + q8d*x11
+    x47 = x27*x33
+    x48 = x37*x43
+    x49 = x42*x48
+    x50 = m2*(q6 + q8*x17)
+    x51 = q6d*x50
+    x52 = q6*x17 + q8
+    x53 = m2*x52
+    x54 = q5d*x53
+    x55 = q6*x24
+    x56 = q5d*x55
+    x57 = q7d*x55
+    x58 = q5d*x23
+    x59 = q5d*x19
+    x60 = q7d*x19 + q8d*x23
+    x61 = m2*q8
+    x62 = q8d*x61
+    x63 = q7d*x61
+    x64 = q5d*x61 + x63
+    d0_0 = x0
+    d0_3 = x6
+    d0_4 = x8
+    d0_5 = x9
+    d0_6 = x11
+    d1_1 = x0
+    d1_3 = -x13
+    d1_4 = x14
+    d1_5 = -x15
+    d1_6 = x16
+    d2_2 = x0
+    d3_3 = m2*q6**2 + 2*x20 + x21
+    d3_4 = x25
+    d3_5 = x20 + x21
+    d3_6 = q6*x23
+    d4_4 = m2
+    d4_5 = x25
+    d4_6 = x18
+    d5_5 = x21
+    d6_6 = m2
+    h0 = b_q1*q1d + gravity*x0 + q5d*q6d*x14 + q5d*(m2*q6d*x1 - q5d*x13 - x26) + q7d*(-q5d*x15 - x26) + q8d*(q5d*x16 + q7d*x16) - x27*(w0_0 + x28*x33) - x44
+    h1 = b_q2*q2d - q5d*x45 + q5d*(-q5d*x6 - x45 - x46) + q7d*(-q5d*x9 - x46) + q8d*(-q5d*x11 - q7d*x11) + x32*x47 + x49
+    h2 = b_q3*q3d - x29*x47 - x29*x48
+    h3 = b_q5*q5d + gravity*x6 + q5d*x51 + q5d*(q8d*x53 + x51 - x57) + q7d*(m2*q8d*x52 - x56 - x57) + q8d*(q7d*x53 + x54) - x36*x49 - x40*x44
+    h4 = b_q6*q6d + gravity*x8 + q5d*(-q5d*x50 - x60) + q7d*(-x59 - x60) + q8d*(-q7d*x23 - x58) + x1*x49 - x44*x7
+    h5 = b_q7*q7d + gravity*x9 + q5d*(q6d*x19 + x56 + x62) + q6d*x59 + q7d*x62 + q8d*x64 - x35*x49 - x39*x44
+    h6 = b_q8*q8d + gravity*x11 + q5d*(m2*q6d*x22 - x54 - x63) + q6d*x58 - q7d*x64 - x34*x44 - x38*x49
+    d0_0 += body.arm[0]
+    d1_1 += body.arm[1]
+    d2_2 += body.arm[2]
+    d3_3 += body.arm[3]
+    d4_4 += body.arm[4]
+    d5_5 += body.arm[5]
+    d6_6 += body.arm[6]
+    if lock[0]:
+        d0_0 = 1.0
+        d0_3 = 0.0
+        d0_4 = 0.0
+        d0_5 = 0.0
+        d0_6 = 0.0
+        h0 = tau[0]
+    if lock[1]:
+        d1_1 = 1.0
+        d1_3 = 0.0
+        d1_4 = 0.0
+        d1_5 = 0.0
+        d1_6 = 0.0
+        h1 = tau[1]
+    if lock[2]:
+        d2_2 = 1.0
+        h2 = tau[2]
+    if lock[3]:
+        d0_3 = 0.0
+        d1_3 = 0.0
+        d3_3 = 1.0
+        d3_4 = 0.0
+        d3_5 = 0.0
+        d3_6 = 0.0
+        h3 = tau[3]
+    if lock[4]:
+        d0_4 = 0.0
+        d1_4 = 0.0
+        d3_4 = 0.0
+        d4_4 = 1.0
+        d4_5 = 0.0
+        d4_6 = 0.0
+        h4 = tau[4]
+    if lock[5]:
+        d0_5 = 0.0
+        d1_5 = 0.0
+        d3_5 = 0.0
+        d4_5 = 0.0
+        d5_5 = 1.0
+        h5 = tau[5]
+    if lock[6]:
+        d0_6 = 0.0
+        d1_6 = 0.0
+        d3_6 = 0.0
+        d4_6 = 0.0
+        d6_6 = 1.0
+        h6 = tau[6]
+    D0 = d0_0
+    if not D0 > 1e-12 * d0_0:
+        return False
+    r0 = 1.0 / D0
+    L3_0 = (d0_3) * r0
+    L4_0 = (d0_4) * r0
+    L5_0 = (d0_5) * r0
+    L6_0 = (d0_6) * r0
+    D1 = d1_1
+    if not D1 > 1e-12 * d1_1:
+        return False
+    r1 = 1.0 / D1
+    L3_1 = (d1_3) * r1
+    L4_1 = (d1_4) * r1
+    L5_1 = (d1_5) * r1
+    L6_1 = (d1_6) * r1
+    D2 = d2_2
+    if not D2 > 1e-12 * d2_2:
+        return False
+    r2 = 1.0 / D2
+    D3 = d3_3 - L3_0 * L3_0 * D0 - L3_1 * L3_1 * D1
+    if not D3 > 1e-12 * d3_3:
+        return False
+    r3 = 1.0 / D3
+    L4_3 = (d3_4 - L4_0 * L3_0 * D0 - L4_1 * L3_1 * D1) * r3
+    L5_3 = (d3_5 - L5_0 * L3_0 * D0 - L5_1 * L3_1 * D1) * r3
+    L6_3 = (d3_6 - L6_0 * L3_0 * D0 - L6_1 * L3_1 * D1) * r3
+    D4 = d4_4 - L4_0 * L4_0 * D0 - L4_1 * L4_1 * D1 - L4_3 * L4_3 * D3
+    if not D4 > 1e-12 * d4_4:
+        return False
+    r4 = 1.0 / D4
+    L5_4 = (d4_5 - L5_0 * L4_0 * D0 - L5_1 * L4_1 * D1 - L5_3 * L4_3 * D3) * r4
+    L6_4 = (d4_6 - L6_0 * L4_0 * D0 - L6_1 * L4_1 * D1 - L6_3 * L4_3 * D3) * r4
+    D5 = d5_5 - L5_0 * L5_0 * D0 - L5_1 * L5_1 * D1 - L5_3 * L5_3 * D3 - L5_4 * L5_4 * D4
+    if not D5 > 1e-12 * d5_5:
+        return False
+    r5 = 1.0 / D5
+    L6_5 = (0.0 - L6_0 * L5_0 * D0 - L6_1 * L5_1 * D1 - L6_3 * L5_3 * D3 - L6_4 * L5_4 * D4) * r5
+    D6 = d6_6 - L6_0 * L6_0 * D0 - L6_1 * L6_1 * D1 - L6_3 * L6_3 * D3 - L6_4 * L6_4 * D4 - L6_5 * L6_5 * D5
+    if not D6 > 1e-12 * d6_6:
+        return False
+    r6 = 1.0 / D6
+    y0 = tau[0] - h0
+    y1 = tau[1] - h1
+    y2 = tau[2] - h2
+    y3 = tau[3] - h3 - L3_0 * y0 - L3_1 * y1
+    y4 = tau[4] - h4 - L4_0 * y0 - L4_1 * y1 - L4_3 * y3
+    y5 = tau[5] - h5 - L5_0 * y0 - L5_1 * y1 - L5_3 * y3 - L5_4 * y4
+    y6 = tau[6] - h6 - L6_0 * y0 - L6_1 * y1 - L6_3 * y3 - L6_4 * y4 - L6_5 * y5
+    x6 = y6 * r6
+    out[6] = x6
+    x5 = y5 * r5 - L6_5 * x6
+    out[5] = x5
+    x4 = y4 * r4 - L5_4 * x5 - L6_4 * x6
+    out[4] = x4
+    x3 = y3 * r3 - L4_3 * x4 - L5_3 * x5 - L6_3 * x6
+    out[3] = x3
+    x2 = y2 * r2
+    out[2] = x2
+    x1 = y1 * r1 - L3_1 * x3 - L4_1 * x4 - L5_1 * x5 - L6_1 * x6
+    out[1] = x1
+    x0 = y0 * r0 - L3_0 * x3 - L4_0 * x4 - L5_0 * x5 - L6_0 * x6
+    out[0] = x0
+    return True
+
+
+@numba.njit(cache=True, error_model="numpy")
 def energy(q, qd, body, w):
     """(kinetic, potential) energy, J; buoyancy's potential via w."""
     q1 = q[0]

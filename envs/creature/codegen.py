@@ -101,21 +101,26 @@ def bias_expr(sym: SymbolicDynamics) -> tuple[sp.Matrix, dict]:
     return sym.C * sp.Matrix(sym.qd) + sym.g + damping, inputs
 
 
-def water_force_expr(sym: SymbolicDynamics) -> sp.Matrix:
+FLOW_SYMBOLS = tuple(sp.Symbol(f"flow_{i}", real=True) for i in range(3))  # the water's velocity, m/s (world)
+
+
+def water_force_expr(sym: SymbolicDynamics, flow: bool = False) -> sp.Matrix:
     """Generalized buoyancy + drag force: sum_b J_b^T f_b (buoy_b e_z - (lin_b + quad_b |v_b|) v_b), with f_b
-    the submerged fraction of mass point b's sphere at its height z_b."""
+    the submerged fraction of mass point b's sphere at its height z_b. ``flow``: the water moves uniformly at
+    `FLOW_SYMBOLS` (a current), so the drag acts on each point's velocity relative to it, v_b = J_b qd - u."""
     qd = sp.Matrix(sym.qd)
     total = sp.zeros(len(sym.q), 1)
     for J, pos, (wb, wl, wq, wr) in zip(sym.mass_jacobians, sym.mass_positions, _water_symbols(sym)[0],
                                         strict=True):
-        v = J * qd
+        v = J * qd - (sp.Matrix(FLOW_SYMBOLS) if flow else sp.zeros(3, 1))
         speed = sp.sqrt(sum(c**2 for c in v))
         F = SUBMERGED_FRACTION(pos[2], wr) * (-(wl + wq * speed) * v + sp.Matrix([0, 0, wb]))
         total += J.T * F
     return total
 
 
-def _forward_dynamics_kernel(sym: SymbolicDynamics, locked: bool = False, wet: bool = False) -> str:
+def _forward_dynamics_kernel(sym: SymbolicDynamics, locked: bool = False, wet: bool = False,
+                             flow: bool = False) -> str:
     """Fused D, C qd + g and a straight-line LDL^T solve that skips D's structural zeros.
 
     The symbolic D tells which entries are identically zero; the factorization below tracks fill-in at
@@ -123,21 +128,24 @@ def _forward_dynamics_kernel(sym: SymbolicDynamics, locked: bool = False, wet: b
     the variant that holds the coordinates flagged in ``lock`` still: their rows and columns of D become
     the identity and their right-hand side zero, so the same solve gives the reduced system's answer.
     ``wet`` adds buoyancy and drag (the body record's w (W_ROWS, n_masses)) into the same common
-    subexpressions.
+    subexpressions; ``flow`` (with ``wet``) takes the drag relative to water moving at the argument flow (3,).
     """
     n = len(sym.q)
     bias, inputs = bias_expr(sym)
     if wet:
-        bias = bias - water_force_expr(sym)
+        bias = bias - water_force_expr(sym, flow)
         inputs = {**inputs, **_water_symbols(sym)[1]}
+    if flow:
+        inputs.update({u: f"flow[{i}]" for i, u in enumerate(FLOW_SYMBOLS)})
     nz = {(i, j) for i in range(n) for j in range(n) if sym.D[i, j] != 0}
     upper = [(i, j) for i in range(n) for j in range(i, n) if (i, j) in nz]
     outputs = [(f"d{i}_{j}", sym.D[i, j]) for i, j in upper] + [(f"h{i}", bias[i]) for i in range(n)]
     # reuse _kernel's cse + printing, without its decorator, def and docstring lines
     body = _kernel("_fd_terms", "q, qd, body", "", outputs, sym, inputs=inputs).splitlines()[3:]
-    name = "forward_dynamics" + ("_wet" if wet else "") + ("_locked" if locked else "")
-    args = "q, qd, tau, body, " + ("lock, " if locked else "") + "out"
+    name = "forward_dynamics" + ("_wet" if wet else "") + ("_flow" if flow else "") + ("_locked" if locked else "")
+    args = "q, qd, tau, body, " + ("flow, " if flow else "") + ("lock, " if locked else "") + "out"
     extra = (" Buoyancy and drag included." if wet else "") + (
+        " Drag relative to water moving at flow (3,), m/s." if flow else "") + (
         " Coordinates with lock[i] get qdd_i = 0." if locked else "")
     lines = [
         "@numba.njit(cache=True, error_model=\"numpy\")",
@@ -266,6 +274,8 @@ BODY_FIELDS = {_body_fields(sym)!r}
         _forward_dynamics_kernel(sym, locked=True),
         _forward_dynamics_kernel(sym, wet=True),
         _forward_dynamics_kernel(sym, locked=True, wet=True),
+        _forward_dynamics_kernel(sym, wet=True, flow=True),
+        _forward_dynamics_kernel(sym, locked=True, wet=True, flow=True),
         _energy_kernel(sym),
         _kernel("potential", "q, body", "Gravitational potential energy P(q), J.",
                 [("", sym.potential)], sym, scalar=True),

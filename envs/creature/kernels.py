@@ -111,22 +111,28 @@ def water_force(q, qd, body, jac, pos, out) -> None:
 
 
 @numba.njit(cache=True, inline="always")
-def accel(q, qd, tau, body, water, out) -> bool:
-    """qdd = D^-1 (tau + Q_water - C qd - g) by the generated sparse LDL^T. False if D is singular."""
+def accel(q, qd, tau, body, water, flow, out) -> bool:
+    """qdd = D^-1 (tau + Q_water - C qd - g) by the generated sparse LDL^T. False if D is singular. ``flow``
+    (3,): the water's velocity, m/s, that the drag acts relative to (a current; zeros: still water, which
+    takes the still-water kernel, so a world without currents computes exactly what it did before them)."""
     if water:
+        if flow[0] != 0.0 or flow[1] != 0.0 or flow[2] != 0.0:
+            return gen.forward_dynamics_wet_flow(q, qd, tau, body, flow, out)
         return gen.forward_dynamics_wet(q, qd, tau, body, out)
     return gen.forward_dynamics(q, qd, tau, body, out)
 
 
 @numba.njit(cache=True, inline="always")
-def locked_accel(q, qd, tau, body, water, lock, out) -> bool:
+def locked_accel(q, qd, tau, body, water, flow, lock, out) -> bool:
     """Acceleration with the coordinates in ``lock`` held still (qdd_i = 0): solves D_ff qdd_f = h_f."""
     any_lock = False
     for i in range(N):
         any_lock |= lock[i]
     if not any_lock:
-        return accel(q, qd, tau, body, water, out)
+        return accel(q, qd, tau, body, water, flow, out)
     if water:
+        if flow[0] != 0.0 or flow[1] != 0.0 or flow[2] != 0.0:
+            return gen.forward_dynamics_wet_flow_locked(q, qd, tau, body, flow, lock, out)
         return gen.forward_dynamics_wet_locked(q, qd, tau, body, lock, out)
     return gen.forward_dynamics_locked(q, qd, tau, body, lock, out)
 
@@ -155,12 +161,13 @@ def body_record(params) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def batch_forward_dynamics(Q, QD, TAU, body, water, out):
+def batch_forward_dynamics(Q, QD, TAU, body, water, FLOW, out):
+    """qdd for every state b, the water moving at FLOW[b] (B, 3). Returns (status, batch index)."""
     rec = body[0]
     for b in range(Q.shape[0]):
         if not (_all_finite(Q[b]) and _all_finite(QD[b]) and _all_finite(TAU[b])):
             return NONFINITE, b
-        if not accel(Q[b], QD[b], TAU[b], rec, water, out[b]):
+        if not accel(Q[b], QD[b], TAU[b], rec, water, FLOW[b], out[b]):
             return SINGULAR, b
     return OK, -1
 
@@ -254,15 +261,15 @@ def _stages(tau, body, water, h, work) -> bool:
     for i in range(N):
         qa[i] = q0[i] + hh * v0[i]
         va[i] = v0[i] + hh * k0[i]
-    ok = locked_accel(qa, va, tau, body, water, lock, k1)
+    ok = locked_accel(qa, va, tau, body, water, work.flow, lock, k1)
     for i in range(N):
         qa[i] = q0[i] + hh * (v0[i] + hh * k0[i])
         va[i] = v0[i] + hh * k1[i]
-    ok &= locked_accel(qa, va, tau, body, water, lock, k2)
+    ok &= locked_accel(qa, va, tau, body, water, work.flow, lock, k2)
     for i in range(N):
         qa[i] = q0[i] + h * (v0[i] + hh * k1[i])
         va[i] = v0[i] + h * k2[i]
-    ok &= locked_accel(qa, va, tau, body, water, lock, k3)
+    ok &= locked_accel(qa, va, tau, body, water, work.flow, lock, k3)
     for i in range(N):
         q1[i] = q0[i] + h * (v0[i] + h * (k0[i] + k1[i] + k2[i]) / 6.0)
         v1[i] = v0[i] + h * (k0[i] + 2.0 * k1[i] + 2.0 * k2[i] + k3[i]) / 6.0
@@ -335,7 +342,7 @@ def _first_exit(q0, v0, q1, v1, h, lo, hi) -> float:
 # first round: pushed out with nothing else held), meta (meta[0]: 1.0 when a carries over to the next step,
 # 0.0 to compute it afresh). Callers read q0, v0 and v_end for the step's dense output.
 Work = namedtuple("Work", ["D", "Minv", "e", "k1", "k2", "k3", "k0", "qa", "va", "q0", "v0", "q1", "v1", "v_end",
-                           "a", "au0", "au1", "lock", "first", "meta"])
+                           "a", "au0", "au1", "lock", "first", "meta", "flow"])
 
 
 @numba.njit(cache=True)
@@ -344,7 +351,7 @@ def make_work():
     return Work(np.empty((N, N)), np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
                 np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
                 np.empty(N), np.empty(N), np.zeros(N), np.zeros(N), np.zeros(N, dtype=np.bool_),
-                np.zeros(N, dtype=np.bool_), np.zeros(1))
+                np.zeros(N, dtype=np.bool_), np.zeros(1), np.zeros(3))
 
 
 @numba.njit(cache=True)
@@ -360,7 +367,7 @@ def _start_accel(q, v, tau, body, water, limits, h, work) -> bool:
     for i in range(N):
         lock[i] = False
         first[i] = False
-    ok = accel(q, v, tau, body, water, a)
+    ok = accel(q, v, tau, body, water, work.flow, a)
     if limits:
         # grow the held set until no free coordinate on a limit is pushed outward (two coupled contacts,
         # such as the jaw at pi with the jaw extension at its stop, are held together, not in turns)
@@ -383,7 +390,7 @@ def _start_accel(q, v, tau, body, water, limits, h, work) -> bool:
             if moving:  # stopping a creeping coordinate is an impact: the others feel it
                 ok &= _impact(q, v, lock, body, work)
                 moving = False
-            ok &= locked_accel(q, v, tau, body, water, lock, a)
+            ok &= locked_accel(q, v, tau, body, water, work.flow, lock, a)
     return ok
 
 
@@ -413,7 +420,7 @@ def advance(q, v, tau, body, water, limits, h, work):
         k0[i] = a[i]
     while True:
         ok = _stages(tau, body, water, h, work)
-        ok &= locked_accel(q1, v1, tau, body, water, lock, a)
+        ok &= locked_accel(q1, v1, tau, body, water, work.flow, lock, a)
         if not ok:
             return SINGULAR, 0.0
         if not (_all_finite(q1) and _all_finite(v1)):
@@ -436,7 +443,7 @@ def advance(q, v, tau, body, water, limits, h, work):
                 held = True
         if not held:
             break
-        if not locked_accel(q0, v0, tau, body, water, lock, k0):
+        if not locked_accel(q0, v0, tau, body, water, work.flow, lock, k0):
             return SINGULAR, 0.0
     if limits:
         # lift-off inside the step: a held coordinate whose push (the acceleration without holds) turns
@@ -451,8 +458,8 @@ def advance(q, v, tau, body, water, limits, h, work):
                 any_here |= lock[i] and (first[i] == (rnd == 0)) and au0[i] != 0.0
             if not any_here:
                 continue
-            ok = accel(q1, v1, tau, body, water, au1) if rnd == 0 else locked_accel(
-                q1, v1, tau, body, water, first, au1)
+            ok = accel(q1, v1, tau, body, water, work.flow, au1) if rnd == 0 else locked_accel(
+                q1, v1, tau, body, water, work.flow, first, au1)
             if not ok:
                 return SINGULAR, 0.0
             for i in range(N):
@@ -508,9 +515,9 @@ def advance(q, v, tau, body, water, limits, h, work):
 
 
 @numba.njit(cache=True)
-def batch_integrate(Q, QD, TAU, body, water, limits, dt, n_sub):
-    """Advance every state (Q[b], QD[b]) in place by dt in RK4 steps of dt / n_sub, TAU[b] held; body the
-    (1,) `BODY` record array. Returns (status, batch index).
+def batch_integrate(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW):
+    """Advance every state (Q[b], QD[b]) in place by dt in RK4 steps of dt / n_sub, TAU[b] and the water's
+    velocity FLOW[b] (B, 3) held; body the (1,) `BODY` record array. Returns (status, batch index).
 
     Joint limits as in `advance` (an event shortens its step; the next steps keep the length); a state that
     starts outside its limits is first clamped into them.
@@ -525,6 +532,8 @@ def batch_integrate(Q, QD, TAU, body, water, limits, dt, n_sub):
         if limits and not _enforce_limits(q, v, rec, work):
             return SINGULAR, b
         work.meta[0] = 0.0
+        for i in range(3):
+            work.flow[i] = FLOW[b, i]
         t = 0.0
         steps = 0
         while dt - t > 1e-9 * h:

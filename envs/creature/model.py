@@ -34,6 +34,25 @@ def _check_finite(**arrays: np.ndarray) -> None:
             raise ValueError(f"{name} contains NaN or inf")
 
 
+def _flow(flow: object, batch: tuple[int, ...]) -> np.ndarray:
+    """The water's velocity (m/s, world frame) per state: None is still water; (3,) or (..., 3) broadcasts
+    over the states' batch shape. Returns a contiguous (B, 3) array."""
+    if flow is None:
+        return np.zeros((int(np.prod(batch, dtype=int)), 3))
+    try:
+        arr = np.asarray(flow, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError("flow must be a numeric array of shape (..., 3), m/s") from exc
+    if arr.ndim == 0 or arr.shape[-1] != 3:
+        raise ValueError(f"flow must have shape (..., 3) (the water's velocity, m/s), got {arr.shape}")
+    _check_finite(flow=arr)
+    try:
+        arr = np.broadcast_to(arr, (*batch, 3))
+    except ValueError as exc:
+        raise ValueError(f"flow's shape {arr.shape} does not broadcast to the states' {(*batch, 3)}") from exc
+    return np.ascontiguousarray(arr.reshape(-1, 3))
+
+
 def _flat(*arrays: np.ndarray) -> tuple[tuple[int, ...], list[np.ndarray]]:
     """Broadcast (..., 7) arrays together; return the batch shape and contiguous (B, 7) views."""
     if len(arrays) > 1:
@@ -180,15 +199,17 @@ class CreatureModel:
 
     accel = forward_dynamics  # Robotics Toolbox's name
 
-    def forward_dynamics_wet(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """As `forward_dynamics`, with buoyancy and drag added to tau."""
-        return self._forward(q, qd, tau, water=self._water)
+    def forward_dynamics_wet(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray,
+                             flow: np.ndarray | None = None) -> np.ndarray:
+        """As `forward_dynamics`, with buoyancy and drag added to tau; ``flow`` (3,) or (..., 3), m/s: the
+        water's velocity (a current), which the drag acts relative to (None: still water)."""
+        return self._forward(q, qd, tau, water=self._water, flow=flow)
 
-    def _forward(self, q: object, qd: object, tau: object, water: bool) -> np.ndarray:
+    def _forward(self, q: object, qd: object, tau: object, water: bool, flow: object = None) -> np.ndarray:
         q, qd, tau = _states("q", q), _states("qd", qd), _states("tau", tau)
         batch, (Q, QD, TAU) = _flat(q, qd, tau)
         out = np.empty_like(Q)
-        status, idx = K.batch_forward_dynamics(Q, QD, TAU, self._body, water, out)
+        status, idx = K.batch_forward_dynamics(Q, QD, TAU, self._body, water, _flow(flow, batch), out)
         self._raise(status, idx, Q, QD, TAU)
         return out.reshape(*batch, N_DOF)
 
@@ -217,10 +238,13 @@ class CreatureModel:
         *,
         water: bool = True,
         limits: bool = True,
+        flow: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Advance (q, qd) by ``dt`` seconds with tau held constant, in ``n_substeps`` classical RK4 steps.
 
-        ``water`` adds buoyancy and drag (when the params have them); ``limits`` enforces the joint limits,
+        ``water`` adds buoyancy and drag (when the params have them), the drag relative to the water's
+        velocity ``flow`` (3,) or (..., 3), m/s, held over dt (a current; None: still water); ``limits``
+        enforces the joint limits,
         each contact located inside its substep and resolved by a plastic impact that never adds energy
         (see docs/model.md). The env integrates the same way (`HuntConfig.physics_substeps`).
         """
@@ -232,7 +256,7 @@ class CreatureModel:
         batch, (Q, QD, TAU) = _flat(q, qd, tau)
         q_out, qd_out = Q.copy(), QD.copy()  # integrated in place
         status, idx = K.batch_integrate(q_out, qd_out, TAU, self._body, bool(water and self._water), bool(limits),
-                                        float(dt), int(n_substeps))
+                                        float(dt), int(n_substeps), _flow(flow, batch))
         self._raise(status, idx, Q, QD, TAU)
         return q_out.reshape(*batch, N_DOF), qd_out.reshape(*batch, N_DOF)
 

@@ -154,6 +154,11 @@ class CreatureParams:
         """C_a rho V of the body, kg, on each of its translations q1, q2, q3."""
         return self.added_mass_coefficient * self.water_density * self.body_volume
 
+    def current_mass(self) -> float:
+        """(1 + C_a) rho V of the body, kg: the Froude-Krylov and added-mass force of water accelerating at
+        dU/dt is this times dU/dt (`envs.world.current`)."""
+        return (1.0 + self.added_mass_coefficient) * self.water_density * self.body_volume
+
     def armature_vector(self) -> np.ndarray:
         """What the kernels add to D's diagonal: the muscles' armature plus the body's added mass."""
         arm = np.array(self.armature, dtype=float)

@@ -1,7 +1,8 @@
 """`HuntBatch`: B envs' state and buffers around the fused core; the single and the vector env share it.
 
 Each env b draws from its own Generator (``rngs[b]``) in a fixed order: at reset its insects, then its start
-pose, then (a wavy surface) its waves, then (floating leaves) its leaves; pixel noise comes in blocks of
+pose, then (a wavy surface) its waves, then (floating leaves) its leaves, its canopy, its prey kinds and
+(a current) its water's motion; pixel noise comes in blocks of
 `NOISE_BLOCK` frames, drawn when the block runs out and discarded at reset (one Generator call per 32 frames
 instead of one per frame). So a batch reproduces B separately seeded single envs exactly. With erratic flight
 (``flight_rate`` > 0) each frame's block row also holds the flight's standard normals (K, 4 + 3), drawn in the
@@ -19,6 +20,7 @@ import numpy as np
 from envs.creature import CreatureModel
 from envs.world import InsectState, head_position, render_eyes, spawn
 from envs.world.canopy import spawn_canopy
+from envs.world.current import spawn_current
 from envs.world.leaves import leaves_at, spawn_leaves
 from envs.world.prey import spawn_prey
 from envs.world.surface import spawn_waves, surface_at
@@ -97,6 +99,8 @@ class HuntBatch:
             value, s["vel"][0] = spawn_prey(rng, w, ins.vel[0], ins.alive[0])  # then (prey kinds) its prey's
             s["value"] = value
             s["value_spawned"] = value[ins.alive[0]].sum()
+            if w.current:  # then (a current) its water's surge, swing and eddies
+                s["current"] = spawn_current(rng, w)
             s["first_capture_t"] = -1
             self._noise_at[b] = NOISE_BLOCK  # a fresh episode starts a fresh block
             if self._erratic:  # the episode's noise is what the Generator draws from here on

@@ -25,6 +25,7 @@ from numba import literal_unroll
 
 from envs.creature import _generated as gen
 from envs.creature import kernels as CK
+from envs.world.current import CURRENT_ROWS, current_now
 from envs.world.insects import EVADE_NOISE, FLIGHT, Insects, capture_segment, evade_one, flight_record, move_one
 from envs.world.leaves import leaves_now
 from envs.world.measure import EYE_RECORD, eye_record, flow_one, measure_eyes_one, measure_one
@@ -63,6 +64,8 @@ PARAMS = np.dtype([
     ("n_canopy", "i8"),  # canopy discs per cell (`WorldParams.n_canopy`; 0: an open sky)
     ("lag", "i8"),  # the eyes' latency in frames (`HuntConfig.lag_frames`; 0: they see the present)
     ("fatigue", "f8"),  # 1/J: stamina spent per joule of work (`HuntConfig.fatigue`; 0: tireless)
+    ("current", "?"),  # the water moves (`WorldParams.current`; the state's current record)
+    ("current_mass", "f8"),  # kg: the body's (1 + C_a) rho V (`CreatureParams.current_mass`; 0: still water)
     ("tau_limit", "f8", (N,)), ("velocity_limit", "f8", (N,)),  # the joint limits: the BODY record's q_lower/q_upper
 ])
 
@@ -120,6 +123,8 @@ def state_dtype(K: int, frames: int = 0) -> np.dtype:
         # its leaves, the first P.n_leaves slots (`envs.world.leaves.spawn_leaves`)
         ("leaf", "f8", (MAX_LEAVES, 2)), ("leaf_drift", "f8", (2,)),
         ("canopy", "f8", (MAX_CANOPY, 2)),  # its canopy overhead, the first P.n_canopy slots (`spawn_canopy`)
+        ("current", "f8", (CURRENT_ROWS, 8)),  # its water current (`envs.world.current.spawn_current`)
+        ("tau_water", "f8", (N,)),  # the last step's generalized force of the water's acceleration (a current)
         # the eyes' latency: the last lag + 1 frames' heads, insects and their liveness (frame t in slot t % (lag + 1))
         ("seen_head", "f8", (MAX_LAG_FRAMES + 1, 3)), ("seen_pos", "f8", (MAX_LAG_FRAMES + 1, K, 3)),
         ("seen_alive", "u1", (MAX_LAG_FRAMES + 1, K)),
@@ -145,7 +150,7 @@ def pack(cfg: HuntConfig) -> tuple[np.ndarray, np.ndarray]:
         "velocity_scale": max(w.top_speed, w.climb_speed, 3.0 * w.flight_sigma, 3.0 * w.flight_sigma_z, 0.05),
         "sparse": cfg.reward_mode == "sparse", "obs_mode": OBS_CODE[cfg.obs_mode], "water": c.has_water,
         "waves": w.waves, "wave_omega": wave_omega(w.wave_lengths), "n_leaves": w.n_leaves,
-        "lag": cfg.lag_frames,
+        "lag": cfg.lag_frames, "current": w.current, "current_mass": c.current_mass() if w.current else 0.0,
     }
     for name in PARAMS.names:
         if name in derived:
@@ -168,7 +173,7 @@ Env = namedtuple("Env", ["q", "qd", "pos", "vel", "alive", "tip"])
 Scratch = namedtuple("Scratch", ["D", "h", "tau", "q_old", "force", "jac", "lost", "caught", "qa", "T", "tip_a",
                                  "tip_b", "tip_m", "tip_e", "pos_buf", "head", "eyes", "uv_old", "vis_old", "front",
                                  "key", "order", "point", "eye_uv", "eye_vis", "surf", "flat", "leaves", "seen_head",
-                                 "seen_pos", "seen_alive", "work"])
+                                 "seen_pos", "seen_alive", "work", "flow_accel", "tau_water", "tau_phys"])
 
 
 @numba.njit(cache=True)
@@ -187,7 +192,7 @@ def _scratch(K, n_leaves):
                    np.empty(K), np.empty(K, dtype=np.int64), np.empty(3), np.empty((K, 4)),
                    np.empty((K, 2), dtype=np.uint8), np.empty((N_WAVES, 4)), np.empty((0, 4)),
                    np.empty((n_leaves, 2)), np.empty(3), np.empty((K, 3)), np.empty(K, dtype=np.uint8),
-                   CK.make_work())
+                   CK.make_work(), np.zeros(3), np.zeros(N), np.zeros(N))
 
 
 def obs_size(cfg: HuntConfig) -> int:
@@ -434,6 +439,22 @@ PATH_PIECE = 0.002  # m: longest straight piece of the tip path that capture che
 
 
 @numba.njit(cache=True)
+def _current_push(s, q, dt, P, body, scratch):
+    """A current at the control period's start (`envs.world.current.current_now`): the water's velocity into
+    the integrator's work.flow (the drag's), and the Froude-Krylov and added-mass force of its acceleration,
+    P.current_mass dU/dt at the body's centre, as the generalized force scratch.tau_water (and s.tau_water);
+    both held over the period."""
+    a = scratch.flow_accel
+    current_now(s.current, s.t * dt, scratch.work.flow, a)
+    jac = scratch.jac
+    gen.mass_jacobians(q, body, jac)
+    m = P.current_mass
+    for i in range(N):
+        scratch.tau_water[i] = m * (jac[0, 0, i] * a[0] + jac[0, 1, i] * a[1] + jac[0, 2, i] * a[2])
+    s.tau_water[:] = scratch.tau_water
+
+
+@numba.njit(cache=True)
 def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     """One env's control period (see `step`). Returns a creature-kernel status."""
     tau, q_old, caught, T = scratch.tau, scratch.q_old, scratch.caught, scratch.T
@@ -453,14 +474,21 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     q0 = q.copy()
     e_step = 0.0
     n_caught = 0
+    tau_phys = tau  # what the physics gets: the actuators' tau, plus a current's push
+    if P.current:  # the water's velocity and push, held over the control period (still water: work.flow stays 0)
+        tau_phys = scratch.tau_phys
+        _current_push(s, q, dt, P, body, scratch)
     if P.velocity_mode:
         # velocity mode: the computed-torque loop runs at its own rate, tau recomputed every 1/n_loop of
         # the step (a 50 Hz zero-order hold is too slow for the featherweight tongue joints)
         n_loop = P.velocity_substeps
         for j in range(n_loop):
             _computed_torque(q, qd, action, P, lim, body, tau, scratch)
+            if P.current:
+                for i in range(N):
+                    tau_phys[i] = tau[i] + scratch.tau_water[i]
             q_old[:] = q
-            status, got = _hunt_physics(env, tau, j * dt / n_loop, dt / n_loop, P, body, scratch)
+            status, got = _hunt_physics(env, tau_phys, j * dt / n_loop, dt / n_loop, P, body, scratch)
             if status != CK.OK:
                 return status
             n_caught += got
@@ -470,7 +498,9 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
         tlim = lim.tau
         for i in range(N):
             tau[i] = min(max(action[i], -1.0), 1.0) * tlim[i]
-        status, n_caught = _hunt_physics(env, tau, 0.0, dt, P, body, scratch)
+            if P.current:
+                tau_phys[i] = tau[i] + scratch.tau_water[i]
+        status, n_caught = _hunt_physics(env, tau_phys, 0.0, dt, P, body, scratch)
         if status != CK.OK:
             return status
         for i in range(N):

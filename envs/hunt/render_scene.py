@@ -1,8 +1,8 @@
 """Frames of the 3D scene for `render_mode="rgb_array"` / `"human"`: software-drawn, so headless works.
 
 A pinhole camera behind and above the creature (following its body) sees the water surface as a
-translucent sheet over the arena, the body, the jaw and tongue chain, both eyes and the insects; both eye
-images are inset in the top-right corner.
+translucent sheet over the arena, the body, the jaw and tongue chain, both eyes and the insects (and, with a
+current, the water's velocity at the body as an arrow); both eye images are inset in the top-right corner.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from PIL import Image, ImageDraw
 from envs.creature.dh import frame_transforms
 from envs.creature.table import CREATURE_DH
 from envs.world import InsectState, eye_positions, head_position, render_eyes
+from envs.world.current import current_at
 
 W, H = 480, 360
 F = 420.0  # camera focal length, px
@@ -53,6 +54,12 @@ def render_frame(batch, b: int) -> np.ndarray:
     pb = _project(body, cam)
     r = F * 0.04 / pb[2]
     d.ellipse([pb[0] - r, pb[1] - r, pb[0] + r, pb[1] + r], fill=(70, 140, 70), outline=(30, 70, 30))
+    if cfg.world.current:  # the water's velocity at the body, as the distance it carries water in 0.5 s
+        u = current_at(s["current"], s["t"] * cfg.control_dt)[0]
+        a0, a1 = _project(np.stack([body, body + 0.5 * u]), cam)[:, :2]
+        d.line([tuple(a0), tuple(a1)], fill=(120, 220, 255), width=2)
+        d.ellipse([a1[0] - 3, a1[1] - 3, a1[0] + 3, a1[1] + 3], fill=(120, 220, 255))
+        d.text((6, 20), f"current {np.linalg.norm(u):.2f} m/s", fill=(20, 30, 60))
     chain = _project(np.stack([body, head, jaw, tip]), cam)
     d.line([tuple(p[:2]) for p in chain], fill=(225, 90, 110), width=3)
     head = head_position(batch.model, q[None])

@@ -33,6 +33,9 @@ severity=0.5)``; without it, a ladder tier runs at `DEFAULT_SEVERITY`.
   prey, worth ``large_value`` small ones, that fly ``large_speed`` times as fast (`envs.world.prey`), and the
   creature's stamina is ``1 / fatigue`` J of actuator work: the episode ends when it is spent, so which
   insects to chase, and how much to spend on each, matters; rows report the value caught.
+* current (disturbance and timing): the water moves, a surge starting mid-episode, the orbital swing under
+  swell and band-limited eddies (`envs.world.current`), and pushes the body through its drag, which the
+  creature's own model of itself (still water) does not know; the eyes report the scene a few frames late.
 * canopy (breaks 5): foliage overhangs the pond at ``canopy_height``; an insect an eye sees against it has no
   contrast and is not detected (`envs.world.canopy`). The hiding depends on the viewpoint: the insects flicker
   in and out of each eye's view as the head moves, and the two eyes often disagree.
@@ -162,6 +165,19 @@ SCENARIOS: dict[str, dict] = {
             "large_value": (1.0, 5.0),  # its value, in small insects
             "large_speed": (1.0, 1.5),  # its speed over a small one's
             "fatigue": (0.0, 0.5),  # 1/J: stamina spent per joule of actuator work (2 J at severity 1)
+        },
+    },
+    "current": {
+        "id": "AmphibianHuntCurrent-v1",
+        "base": "hard",
+        "breaks": "disturbance and timing: the water is still and the eyes report the present",
+        "mechanism": "a surge, a swing and eddies of the water push the body through its drag; the eyes lag",
+        "severity": {
+            # m/s (docs/env.md): a slow stream's pool, the orbits under a 2 s swell, 15 % turbulence
+            "current_surge": (0.0, 0.3),
+            "current_swing": (0.0, 0.15),
+            "current_eddies": (0.0, 0.05),
+            "latency": (0.0, 0.06),  # s: 3 frames at 50 Hz (the latency tier's 0.2 s is its own rung)
         },
     },
 }

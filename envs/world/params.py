@@ -54,6 +54,7 @@ MAX_CANOPY_COVER = 0.6  # WorldParams.canopy_cover
 MAX_PREY_VALUE = 100.0  # WorldParams.large_value and large_speed: a dragonfly over a midge is of this order
 MAX_CANOPY_HEIGHT = 30.0  # m: WorldParams.canopy_height, a tall tree
 N_WAVES = 3  # plane waves on a wavy surface (`envs.world.surface`): wave_lengths holds one each
+MAX_CURRENT = 1.0  # m/s: WorldParams' current speeds
 MAX_IMAGE_SIZE = 512  # px across the rendered eye images (pixels observation: 2 x S x S bytes)
 
 
@@ -192,6 +193,12 @@ class WorldParams:
     large_fraction: float = 0.0  # chance that an insect is large
     large_value: float = 1.0  # a large insect's value, in small insects
     large_speed: float = 1.0  # its horizontal speed over the small insects' (drawn from ``speed``)
+    # water currents on the body (`envs.world.current`, the ladder's current tier; all 0: still water): a
+    # surge that starts during the episode, the orbital swing under swell, and band-limited eddies
+    current_surge: float = 0.0  # m/s: the surge's speed
+    current_swing: float = 0.0  # m/s: the swing's orbital speed
+    current_period: float = 2.0  # s: the swell's period
+    current_eddies: float = 0.0  # m/s: the eddies' rms speed per component
     boundary: str = "bounce"  # "bounce" off the arena walls, or "leave" (the insect is lost)
     capture_radius: float = 0.01  # m, tongue tip to insect centre for a catch (assumption 4)
     insect_radius: float = 0.004  # m, body radius of an insect (sets its blob size in the images)
@@ -202,7 +209,8 @@ class WorldParams:
                      "insect_radius", "flight_sigma", "flight_sigma_z", "flight_rate", "evade_distance",
                      "evade_closing", "evade_latency", "evade_speed", "evade_time", "wave_slope",
                      "leaf_cover", "leaf_radius", "leaf_drift", "canopy_cover", "canopy_radius",
-                     "canopy_height", "large_fraction", "large_value", "large_speed"):
+                     "canopy_height", "large_fraction", "large_value", "large_speed", "current_surge",
+                     "current_swing", "current_period", "current_eddies"):
             v = getattr(self, name)
             _check(n, name, _is_real(v), v, "must be a finite number")
         _check(n, "n_water", 1.0 <= self.n_water <= MAX_N_WATER, self.n_water,
@@ -279,6 +287,12 @@ class WorldParams:
                f"must be in [1, {MAX_PREY_VALUE:g}] (a large insect's value, in small insects)")
         _check(n, "large_speed", 1 <= self.large_speed <= MAX_PREY_VALUE, self.large_speed,
                f"must be in [1, {MAX_PREY_VALUE:g}] (a large insect's speed over a small one's)")
+        for name in ("current_surge", "current_swing", "current_eddies"):
+            v = getattr(self, name)
+            _check(n, name, 0 <= v <= MAX_CURRENT, v, f"must be in [0, {MAX_CURRENT:g}] m/s (a fast stream; the "
+                   f"body's actuators hold about 0.9 m/s of current)")
+        _check(n, "current_period", 0.5 <= self.current_period <= 20.0, self.current_period,
+               "must be in [0.5, 20] s (a swell's period)")
         if self.canopy:  # (inert under an open sky, whatever the insects' heights)
             _check(n, "canopy_height", self.insect_height[1] < self.canopy_height <= MAX_CANOPY_HEIGHT,
                    self.canopy_height, f"must be above the insects' height band ({self.insect_height[1]:g} m) and "
@@ -316,6 +330,11 @@ class WorldParams:
     def top_speed(self) -> float:
         """m/s: the fastest horizontal speed an insect is spawned with (a large insect's, with prey kinds)."""
         return self.speed[1] * (self.large_speed if self.prey_kinds else 1.0)
+
+    @property
+    def current(self) -> bool:
+        """The water moves (the ladder's current tier)."""
+        return self.current_surge > 0 or self.current_swing > 0 or self.current_eddies > 0
 
     @property
     def prey_kinds(self) -> bool:
