@@ -54,7 +54,7 @@ BEST_CLASSICAL = {
     "easy": "servo", "standard": "servo", "hard": "servo",
     "erratic": "servo:earliest_exit+imm", "evasive": "servo:earliest_exit+imm", "waves": "servo:earliest_exit+imm",
     "leaves": "servo", "latency": "servo:earliest_exit+imm+predict", "dusk": "servo:imm+sweep+exact",
-    "canopy": "servo:imm+exact", "forage": "servo:imm",
+    "canopy": "servo:imm+exact", "forage": "servo:imm", "current": "servo:predict",
 }
 
 
