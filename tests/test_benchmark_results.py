@@ -112,3 +112,29 @@ def test_the_levels_observations_follow_any_order_of_envs_and_the_oracle_refuses
     assert vec._batch.observations(np.array([], dtype=int)).shape == (0, obs.shape[1])
     with pytest.raises(ValueError, match="need one severity"):
         OracleAgent.from_env(vec)
+
+
+def test_the_benchmark_grids_cover_every_tier_with_the_issues_seed_counts():
+    """PPO on every tier (10 seeds on the base tiers and hard, >= 5 on each ladder tier), SAC >= 3 on standard,
+    hard and two ladder tiers, pixels >= 3 on easy and standard, measurements and randomized severity on the
+    ladder tiers: a new tier missing from the grids fails here."""
+    from collections import Counter
+    from pathlib import Path
+
+    from envs.hunt.scenarios import LADDER, SCENARIOS
+    from pipeline.sweep_spec import load_sweep
+
+    root = Path(__file__).resolve().parents[1] / "configs" / "sweeps"
+    seeds = {name: Counter(t.env for t in load_sweep(root / f"benchmark-{name}.yaml").trials)
+             for name in ("ppo", "ppo-base", "sac", "pixels", "measurements", "robust")}
+    ids = {tier: SCENARIOS[tier]["id"] for tier in SCENARIOS}
+    ppo = seeds["ppo"] + seeds["ppo-base"]
+    assert set(ppo) == set(ids.values())
+    assert all(ppo[ids[t]] >= 10 for t in ("easy", "standard", "hard"))
+    assert all(ppo[ids[t]] >= 5 for t in LADDER)
+    assert {ids["standard"], ids["hard"]} <= set(seeds["sac"]) and len(seeds["sac"]) >= 4
+    assert all(n >= 3 for n in seeds["sac"].values())
+    assert all(seeds["pixels"][ids[t]] >= 3 for t in ("easy", "standard"))
+    assert set(seeds["measurements"]) == {ids[t] for t in LADDER}
+    hard_based = {ids[t] for t in LADDER if SCENARIOS[t]["base"] == "hard"}
+    assert set(seeds["robust"]) == hard_based and all(n >= 3 for n in seeds["robust"].values())
