@@ -145,6 +145,11 @@ def write_results(sweep: Sweep, sweep_dir: Path, tune_errors: dict[str, str],
     return summary
 
 
+def _too_big(cpus_per_trial: float, have: float) -> str:
+    return (f"resources.cpus_per_trial = {cpus_per_trial:g} but the local Ray has {have:g} CPUs; lower it or "
+            "raise --num-cpus")
+
+
 def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpus: int | None = None,
               verbose: int = 1) -> dict[str, Any]:
     """Run every unfinished trial of ``sweep`` on Ray Tune; returns (and writes) ``sweep_results.json``."""
@@ -162,6 +167,8 @@ def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpu
     if todo:
         os.environ.setdefault("RAY_CHDIR_TO_TRIAL_DIR", "0")  # trials use absolute paths; keep the cwd
         started_here = not ray.is_initialized()
+        if started_here and address is None and num_cpus is not None and sweep.cpus_per_trial > num_cpus:
+            raise ConfigError(_too_big(sweep.cpus_per_trial, num_cpus))  # known before starting Ray
         if started_here:
             try:
                 # "local": a new local instance even when a `ray start` cluster runs on this machine (plain
@@ -178,8 +185,7 @@ def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpu
         try:
             have = ray.cluster_resources().get("CPU", 0.0)
             if address is None and sweep.cpus_per_trial > have:  # (a cluster may autoscale; a local Ray cannot)
-                raise ConfigError(f"resources.cpus_per_trial = {sweep.cpus_per_trial:g} but the local Ray has "
-                                  f"{have:g} CPUs; lower it or raise --num-cpus")
+                raise ConfigError(_too_big(sweep.cpus_per_trial, have))
             # the grid searches trial names (Tune's table shows them); the cells travel once, by object store
             cells = {t.name: {"run_dir": str(sweep.trial_dir(sweep_dir, t)), "cfg": t.cfg,
                               "cpus": sweep.cpus_per_trial} for t in todo}

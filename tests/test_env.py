@@ -283,10 +283,12 @@ def test_out_of_bound_actions_are_clipped():
 
 
 def test_kwargs_override_scenario_parameters():
-    env = HuntingEnv("standard", n_insects=(5, 5), max_insects=5, pixel_noise=0.0, w_energy=0.0)
+    env = HuntingEnv("standard", n_insects=(5, 5), pixel_noise=0.0, w_energy=0.0)
     env.reset(seed=0)
     assert env.config.world.n_insects == (5, 5) and env.state["spawned"] == 5
-    assert env.observation_space.shape == (obs_size("features", 5),)
+    assert env.config.eye.pixel_noise == 0.0 and env.config.w_energy == 0.0
+    # the slots set the observation's size (made, not stepped: another max_insects compiles its own kernels)
+    assert HuntingEnv("standard", max_insects=5).observation_space.shape == (obs_size("features", 5),)
 
 
 def test_rgb_array_frames_and_a_recorded_video(tmp_path):

@@ -107,12 +107,13 @@ def _permute_insects(env, perm):
 def test_the_insects_slot_order_in_the_state_leaks_nothing():
     """Shuffling which state slot holds which insect changes no measurements observation (features mode,
     which writes flow from true identities, is not asked to)."""
-    kw = dict(**MODE, pixel_noise=0.0, n_insects=5, max_insects=6)  # no noise: the draws are the slots'
+    # no noise: the draws are the slots'; the default 8 slots (another max_insects compiles its own kernels)
+    kw = dict(**MODE, pixel_noise=0.0, n_insects=5)
     a, b = gym.make("AmphibianHunt-v1", **kw), gym.make("AmphibianHunt-v1", **kw)
     oa, _ = a.reset(seed=4)
     ob, _ = b.reset(seed=4)
-    perm = np.random.default_rng(1).permutation(6)
-    assert (perm != np.arange(6)).any()
+    perm = np.random.default_rng(1).permutation(8)
+    assert (perm != np.arange(8)).any()
     _permute_insects(b, perm)
     acts = np.random.default_rng(2).uniform(-1, 1, (80, N_DOF))
     seen = 0
