@@ -153,3 +153,21 @@ def test_the_rendered_scene_draws_the_current():
         env.step(np.zeros(7, np.float32))
         frames[env_id] = (env.render() == colour).all(axis=-1).sum()
     assert frames["AmphibianHuntCurrent-v1"] > 20 and frames["AmphibianHuntHard-v1"] == 0
+
+
+def test_no_agent_catches_more_than_the_still_water_bound_in_the_current():
+    """The bound plans a still-water body; the current can push the body, so this is measured, not implied:
+    on these episodes the privileged oracle, which gains most from any push, stays under it in each one."""
+    from episodes import first_episode_captures
+
+    from agents import OracleAgent
+    from envs.hunt import HuntingVectorEnv
+    from pipeline.evaluation import episode_bounds
+
+    env = HuntingVectorEnv(12, scenario="current", max_episode_steps=1500)
+    agent = OracleAgent.from_env(env)
+    obs, _ = env.reset(seed=10000)
+    best = episode_bounds(env, "AmphibianHuntCurrent-v1")[:, 1]
+    captures = first_episode_captures(env, agent, obs, 1500)
+    assert (captures <= best).all(), (captures, best)
+    assert captures.sum() > 0
