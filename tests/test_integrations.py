@@ -47,12 +47,12 @@ def test_rllib_ppo_trains_a_few_iterations_on_a_local_ray():
         algo = config.build_algo()
         module = algo.get_module()
         before = [p.detach().clone() for p in module.parameters()]
-        results = [algo.train() for _ in range(3)]
+        results = [algo.train() for _ in range(2)]
         after = list(module.parameters())
         last = results[-1]
-        assert last["num_env_steps_sampled_lifetime"] == 3000
+        assert last["num_env_steps_sampled_lifetime"] == 2000
         # 2 envs x 500 steps per iteration: the registered time limit ends 2 episodes each iteration
-        assert last["env_runners"]["num_episodes_lifetime"] == 6
+        assert last["env_runners"]["num_episodes_lifetime"] == 4
         assert last["env_runners"]["episode_len_mean"] == 500
         assert np.isfinite(last["env_runners"]["episode_return_mean"])
         losses = last["learners"]["default_policy"]

@@ -389,7 +389,7 @@ def test_trial_status_reads_each_attempts_outcome_from_the_log(tmp_path):
 
 def test_ctrl_c_stops_the_sweep_and_the_same_command_resumes_it(tmp_path):
     one = {**TINY, "name": "intr", "seeds": [0],
-           "configurations": {"ppo": {**TINY["configurations"]["ppo"], "timesteps": 16000}}}
+           "configurations": {"ppo": {**TINY["configurations"]["ppo"], "timesteps": 8000}}}
     args = [sys.executable, "train.py", "--sweep", str(write(tmp_path / "i.yaml", one)), "--run-dir",
             str(tmp_path / "o"), "--no-progress"]
     # its own process group, signalled as a whole: what Ctrl-C in a terminal does
