@@ -43,8 +43,14 @@ def warm(part: str = "main") -> float:
 
 def main(argv: list[str]) -> int:
     if argv[:1] == ["--part"]:
+        if len(argv) != 2 or argv[1] not in PARTS:
+            print(f"pipeline.warm_cache: --part takes one of {sorted(PARTS)}", file=sys.stderr)
+            return 2
         warm(argv[1])
         return 0
+    if argv:
+        print("usage: python -m pipeline.warm_cache", file=sys.stderr)
+        return 2
     start = time.perf_counter()
     other = subprocess.Popen([sys.executable, "-m", "pipeline.warm_cache", "--part", "measurements"])
     warm("main")

@@ -49,7 +49,7 @@ def test_the_eddies_have_their_rms_per_component_in_their_band():
         u = current_at(c, t)[0]  # (the surge and the swing are off)
         ms.append((u**2).mean(axis=0))
     np.testing.assert_allclose(np.mean(ms, axis=0), 0.05**2, rtol=0.2)
-    assert c.shape[0] == 2 + N_EDDIES
+    assert np.count_nonzero(np.abs(c[2:, :3]).sum(axis=1)) == N_EDDIES  # every eddy has an amplitude
 
 
 def test_the_waters_acceleration_is_the_derivative_of_its_velocity():
@@ -93,6 +93,8 @@ def test_the_drag_acts_on_the_velocity_relative_to_the_water():
     assert not np.allclose(m.forward_dynamics_wet(q, qd, tau, flow=u), m.forward_dynamics_wet(q, qd, tau))
     with pytest.raises(ValueError, match="flow"):
         m.step(q, qd, tau, flow=np.zeros(2))
+    with pytest.raises(ValueError, match="flow needs water"):
+        m.step(q, qd, tau, water=False, flow=u)
 
 
 def test_a_limp_body_drifts_downstream_with_the_surge():

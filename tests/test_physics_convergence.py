@@ -47,6 +47,8 @@ def record(tier: str, policy: str, steps: int, seed: int) -> dict[str, np.ndarra
     rng = np.random.default_rng(seed)
     act = _policy(policy, env, rng, tier)
     obs, _ = env.reset(seed=seed)
+    if tier == "current":  # the surge starts 0.5 s in (drawn in 1-10 s: most 3 s records would miss it)
+        env.state["current"][0, 3] = 0.5
     rows = {k: [] for k in ("q", "qd", "tau", "q1", "pos", "vel", "alive", "alive1", "inside1", "captures",
                             "flow")}
     start = True
@@ -151,7 +153,9 @@ def test_a_strike_from_rest_near_the_jaw_limit_stops_at_the_limit():
         action[4], action[6] = -1.0, 1.0  # jaw pulled into its lower stop, tongue shot out
         env.step(action)
         m = CreatureModel(env.config.creature)
-        ref = m.step(q, np.zeros(N_DOF), env.state["tau"], 0.02, REF_SUBSTEPS)[0]
+        flow = current_at(env.state["current"], 0.0)[0]  # (the current tier's water at the step's start)
+        ref = m.step(q, np.zeros(N_DOF), env.state["tau"] + env.state["tau_water"], 0.02, REF_SUBSTEPS,
+                     flow=flow)[0]
         assert abs(env.state["q"][4] - env.config.creature.q_lower[4]) < 1e-9  # held on the stop
         assert np.linalg.norm(m.tip_position(env.state["q"]) - m.tip_position(ref)) <= POSITION_BAR
         assert 0.0 < env.state["q"][6] < 0.15  # the tongue went out, not to its 15 cm limit in one step

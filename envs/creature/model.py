@@ -252,6 +252,8 @@ class CreatureModel:
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
         if not (isinstance(n_substeps, int | np.integer) and n_substeps >= 1):
             raise ValueError(f"n_substeps must be an integer >= 1, got {n_substeps!r}")
+        if flow is not None and not (water and self._water):
+            raise ValueError("flow needs water=True and a creature with water terms (the drag it acts through)")
         q, qd, tau = _states("q", q), _states("qd", qd), _states("tau", tau)
         batch, (Q, QD, TAU) = _flat(q, qd, tau)
         q_out, qd_out = Q.copy(), QD.copy()  # integrated in place
