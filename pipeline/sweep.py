@@ -82,6 +82,7 @@ def _tune_report(every: int):
 
 def run_trial(config: dict[str, Any], cells: dict[str, dict[str, Any]]) -> None:
     """Ray Tune trainable: one attempt at one trial, resumed from the trial's latest checkpoint."""
+    import numba
     import torch
     from ray import tune
 
@@ -90,7 +91,12 @@ def run_trial(config: dict[str, Any], cells: dict[str, dict[str, Any]]) -> None:
     config = cells[config["trial"]]  # the grid cell: {"run_dir", "cfg", "cpus"}
     run_dir = Path(config["run_dir"])
     cfg = config["cfg"]
-    torch.set_num_threads(max(1, int(config["cpus"])))
+    cpus = max(1, int(config["cpus"]))
+    torch.set_num_threads(cpus)
+    # the env's parallel kernel (64+ envs) on the trial's own CPUs only: numba's threads beyond them spin on
+    # the other trials' cores (measured: 1M-step runs of 64 envs at ~740 steps/s two at a time, against hard's
+    # 32 serial envs at ~2,000); the chunks are independent, so the results do not change
+    numba.set_num_threads(min(cpus, numba.config.NUMBA_NUM_THREADS))
     if trial_status(run_dir)["status"] != "done":  # done already: a retry after the worker died past its last line
         ckpt = latest_checkpoint(run_dir, cfg)
         status = train(cfg, run_dir, ckpt, progress=False, extra_callbacks=[_tune_report(cfg["checkpoint_every"])])
