@@ -15,13 +15,13 @@ from .params import N_DOF, CreatureParams, seed_report_params
 from .table import JOINT_NAMES, JOINTS, JointInfo
 
 
-def _states(name: str, x: object) -> np.ndarray:
+def _states(name: str, x: object, size: int = N_DOF) -> np.ndarray:
     try:
         arr = np.asarray(x, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a numeric array of shape (..., {N_DOF})") from exc
-    if arr.ndim == 0 or arr.shape[-1] != N_DOF:
-        raise ValueError(f"{name} must have shape (..., {N_DOF}), got {arr.shape}")
+        raise ValueError(f"{name} must be a numeric array of shape (..., {size})") from exc
+    if arr.ndim == 0 or arr.shape[-1] != size:
+        raise ValueError(f"{name} must have shape (..., {size}), got {arr.shape}")
     return arr
 
 
@@ -39,12 +39,7 @@ def _flow(flow: object, batch: tuple[int, ...]) -> np.ndarray:
     over the states' batch shape. Returns a contiguous (B, 3) array."""
     if flow is None:
         return np.zeros((int(np.prod(batch, dtype=int)), 3))
-    try:
-        arr = np.asarray(flow, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError("flow must be a numeric array of shape (..., 3), m/s") from exc
-    if arr.ndim == 0 or arr.shape[-1] != 3:
-        raise ValueError(f"flow must have shape (..., 3) (the water's velocity, m/s), got {arr.shape}")
+    arr = _states("flow", flow, 3)
     _check_finite(flow=arr)
     try:
         arr = np.broadcast_to(arr, (*batch, 3))
