@@ -111,12 +111,18 @@ def water_force(q, qd, body, jac, pos, out) -> None:
 
 
 @numba.njit(cache=True, inline="always")
+def _moving(flow) -> bool:
+    """The water's velocity flow (3,) is not zero (a current: the drag's relative-velocity kernels)."""
+    return flow[0] != 0.0 or flow[1] != 0.0 or flow[2] != 0.0
+
+
+@numba.njit(cache=True, inline="always")
 def accel(q, qd, tau, body, water, flow, out) -> bool:
     """qdd = D^-1 (tau + Q_water - C qd - g) by the generated sparse LDL^T. False if D is singular. ``flow``
     (3,): the water's velocity, m/s, that the drag acts relative to (a current; zeros: still water, which
     takes the still-water kernel, so a world without currents computes exactly what it did before them)."""
     if water:
-        if flow[0] != 0.0 or flow[1] != 0.0 or flow[2] != 0.0:
+        if _moving(flow):
             return gen.forward_dynamics_wet_flow(q, qd, tau, body, flow, out)
         return gen.forward_dynamics_wet(q, qd, tau, body, out)
     return gen.forward_dynamics(q, qd, tau, body, out)
@@ -131,7 +137,7 @@ def locked_accel(q, qd, tau, body, water, flow, lock, out) -> bool:
     if not any_lock:
         return accel(q, qd, tau, body, water, flow, out)
     if water:
-        if flow[0] != 0.0 or flow[1] != 0.0 or flow[2] != 0.0:
+        if _moving(flow):
             return gen.forward_dynamics_wet_flow_locked(q, qd, tau, body, flow, lock, out)
         return gen.forward_dynamics_wet_locked(q, qd, tau, body, lock, out)
     return gen.forward_dynamics_locked(q, qd, tau, body, lock, out)

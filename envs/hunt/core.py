@@ -173,7 +173,7 @@ Env = namedtuple("Env", ["q", "qd", "pos", "vel", "alive", "tip"])
 Scratch = namedtuple("Scratch", ["D", "h", "tau", "q_old", "force", "jac", "lost", "caught", "qa", "T", "tip_a",
                                  "tip_b", "tip_m", "tip_e", "pos_buf", "head", "eyes", "uv_old", "vis_old", "front",
                                  "key", "order", "point", "eye_uv", "eye_vis", "surf", "flat", "leaves", "seen_head",
-                                 "seen_pos", "seen_alive", "work", "flow_accel", "tau_water", "tau_phys"])
+                                 "seen_pos", "seen_alive", "work", "flow_accel", "tau_phys"])
 
 
 @numba.njit(cache=True)
@@ -192,7 +192,7 @@ def _scratch(K, n_leaves):
                    np.empty(K), np.empty(K, dtype=np.int64), np.empty(3), np.empty((K, 4)),
                    np.empty((K, 2), dtype=np.uint8), np.empty((N_WAVES, 4)), np.empty((0, 4)),
                    np.empty((n_leaves, 2)), np.empty(3), np.empty((K, 3)), np.empty(K, dtype=np.uint8),
-                   CK.make_work(), np.zeros(3), np.zeros(N), np.zeros(N))
+                   CK.make_work(), np.zeros(3), np.zeros(N))
 
 
 def obs_size(cfg: HuntConfig) -> int:
@@ -442,16 +442,16 @@ PATH_PIECE = 0.002  # m: longest straight piece of the tip path that capture che
 def _current_push(s, q, dt, P, body, scratch):
     """A current at the control period's start (`envs.world.current.current_now`): the water's velocity into
     the integrator's work.flow (the drag's), and the Froude-Krylov and added-mass force of its acceleration,
-    P.current_mass dU/dt at the body's centre, as the generalized force scratch.tau_water (and s.tau_water);
-    both held over the period."""
+    P.current_mass dU/dt at the body's centre, as the generalized force s.tau_water; both held over the
+    period."""
     a = scratch.flow_accel
     current_now(s.current, s.t * dt, scratch.work.flow, a)
     jac = scratch.jac
     gen.mass_jacobians(q, body, jac)
     m = P.current_mass
+    push = s.tau_water
     for i in range(N):
-        scratch.tau_water[i] = m * (jac[0, 0, i] * a[0] + jac[0, 1, i] * a[1] + jac[0, 2, i] * a[2])
-    s.tau_water[:] = scratch.tau_water
+        push[i] = m * (jac[0, 0, i] * a[0] + jac[0, 1, i] * a[1] + jac[0, 2, i] * a[2])
 
 
 @numba.njit(cache=True)
@@ -486,7 +486,7 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
             _computed_torque(q, qd, action, P, lim, body, tau, scratch)
             if P.current:
                 for i in range(N):
-                    tau_phys[i] = tau[i] + scratch.tau_water[i]
+                    tau_phys[i] = tau[i] + s.tau_water[i]
             q_old[:] = q
             status, got = _hunt_physics(env, tau_phys, j * dt / n_loop, dt / n_loop, P, body, scratch)
             if status != CK.OK:
@@ -499,7 +499,7 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
         for i in range(N):
             tau[i] = min(max(action[i], -1.0), 1.0) * tlim[i]
             if P.current:
-                tau_phys[i] = tau[i] + scratch.tau_water[i]
+                tau_phys[i] = tau[i] + s.tau_water[i]
         status, n_caught = _hunt_physics(env, tau_phys, 0.0, dt, P, body, scratch)
         if status != CK.OK:
             return status
