@@ -71,6 +71,7 @@ class ServoGains:
     imm_maneuver_noise: float
     imm_stay: float
     sweep_spacing: float
+    screen_height: float
 
     @classmethod
     def from_yaml(cls, path: str | Path = CONFIG) -> ServoGains:
@@ -188,6 +189,10 @@ SEARCHES = ("hold", "sweep")
 # rays, the height above the surface divided by n; default), or refracting both pixel rays at the flat surface,
 # whose height it knows from its own depth (`envs.world.triangulate(..., "exact")`: the surface-aware stereo)
 TRIANGULATIONS = ("constant", "exact")
+# which tracks it may hunt: every confirmed one (the report's servo, default: whatever the eyes see is an
+# insect), or (screen "height") only those whose estimated height is at least `ServoGains.screen_height` above
+# the water, since an insect flies and a speck of floating debris (`envs.world.debris`) lies on the surface
+SCREENS = ("all", "height")
 WAYPOINT_REACHED = 0.03  # m: a sweep waypoint counts as reached this near the head
 EXIT_MIN_HITS = 30  # frames a track must have been measured before its velocity ranks it (training seeds)
 
@@ -237,15 +242,16 @@ class VisualServoAgent(ServoController):
     def __init__(self, config: HuntConfig, n_envs: int = 1, gains: ServoGains | None = None,
                  target_order: str = "nearest", max_episode_steps: int | None = None,
                  tracker: str = "kalman", delay: str = "ignore", search: str = "hold",
-                 triangulation: str = "constant") -> None:
+                 triangulation: str = "constant", screen: str = "all") -> None:
         if config.obs_mode != "features":
             raise ValueError(f"VisualServoAgent needs obs_mode='features', got {config.obs_mode!r}")
         for name, value, choices in (("target_order", target_order, TARGET_ORDERS), ("tracker", tracker, TRACKERS),
                                      ("delay", delay, DELAYS), ("search", search, SEARCHES),
-                                     ("triangulation", triangulation, TRIANGULATIONS)):
+                                     ("triangulation", triangulation, TRIANGULATIONS), ("screen", screen, SCREENS)):
             if value not in choices:
                 raise ValueError(f"{name} must be one of {choices}, got {value!r}")
         self.triangulation = triangulation
+        self.screen = screen
         self.search = search
         self.tracker_name = tracker
         self.delay = delay
@@ -260,7 +266,7 @@ class VisualServoAgent(ServoController):
     @classmethod
     def from_env(cls, env: Any, gains: ServoGains | None = None, target_order: str = "nearest",
                  tracker: str = "kalman", delay: str = "ignore", search: str = "hold",
-                 triangulation: str = "constant") -> VisualServoAgent:
+                 triangulation: str = "constant", screen: str = "all") -> VisualServoAgent:
         config, n = _config_of(env)
         steps = None
         if target_order != "nearest":  # the episode's length (a task parameter, not the insects' state)
@@ -270,7 +276,7 @@ class VisualServoAgent(ServoController):
                 steps = episode_limit(env)
             except ValueError:
                 steps = None
-        return cls(config, n, gains, target_order, steps, tracker, delay, search, triangulation)
+        return cls(config, n, gains, target_order, steps, tracker, delay, search, triangulation, screen)
 
     def _reset_memory(self, n: int) -> None:
         g = self.gains
@@ -327,17 +333,25 @@ class VisualServoAgent(ServoController):
         out[..., :3] += x[..., 3:] * self._age[:, None, None]
         return out
 
+    def _huntable(self) -> np.ndarray:
+        """(B, M): the tracks it may hunt: live ones, or (screen "height") those flying above the water."""
+        active = self.tracker.active
+        if self.screen == "height":
+            active = active & (self.estimate()[..., 2] >= self.gains.screen_height)
+        return active
+
     def _choose_targets(self, head: np.ndarray) -> None:
         if self.target_order != "nearest":
             self._choose_planned(head)
             return
         tr = self.tracker
         dist = np.linalg.norm(self.estimate()[..., :3] - head[:, None, :], axis=-1)
-        dist = np.where(tr.active & (tr.hits >= 2), dist, np.inf)
+        huntable = self._huntable()
+        dist = np.where(huntable & (tr.hits >= 2), dist, np.inf)
         best = dist.argmin(axis=1)
         has_best = np.isfinite(dist[np.arange(self.n_envs), best])
         cur = self.target
-        cur_ok = (cur >= 0) & tr.active[np.arange(self.n_envs), np.maximum(cur, 0)]
+        cur_ok = (cur >= 0) & huntable[np.arange(self.n_envs), np.maximum(cur, 0)]
         cur_d = np.where(cur_ok, dist[np.arange(self.n_envs), np.maximum(cur, 0)], np.inf)
         switch = has_best & (~cur_ok | (dist[np.arange(self.n_envs), best] < self.gains.retarget_ratio * cur_d))
         switch &= self.mode == APPROACH  # never change target mid-strike
@@ -353,8 +367,9 @@ class VisualServoAgent(ServoController):
 
         tr = self.tracker
         x = np.ascontiguousarray(self.estimate())
-        alive = tr.active & (tr.hits >= EXIT_MIN_HITS)
-        alive |= tr.active & (tr.hits >= 2) & ~alive.any(axis=1, keepdims=True)  # none converged yet: any confirmed
+        active = self._huntable()
+        alive = active & (tr.hits >= EXIT_MIN_HITS)
+        alive |= active & (tr.hits >= 2) & ~alive.any(axis=1, keepdims=True)  # none converged yet: any confirmed
         horizon = np.inf if self.max_episode_steps is None else float(self.max_episode_steps)
         remaining = np.maximum(horizon - self.frames, 0.0) * self.dt
         w = self.config.world

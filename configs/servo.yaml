@@ -19,3 +19,5 @@ imm_accel_noise: 0.3      # m/s^2, tracker="imm" (agents.tracking.IMMTracker): t
 imm_maneuver_noise: 2.0   # m/s^2, tracker="imm": the maneuvering model's
 imm_stay: 0.98            # tracker="imm": per-frame probability that a track keeps its model
 sweep_spacing: 1.4        # search="sweep": its lanes at most this many sight ranges apart (EyeParams.sight_range)
+screen_height: 0.015      # m above the water, screen="height": the lowest a huntable track may be (insects fly at
+                          # >= 0.03 m, floating debris lies at 0.002 m: halfway, on training seeds)

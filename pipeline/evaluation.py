@@ -23,7 +23,7 @@ from agents import OracleAgent, RandomAgent, VisualServoAgent
 from agents.errors import ConfigError
 from agents.oracle import ORDERS, hunt_batch, true_states
 from agents.policy import ALGO_NAMES, model_algo, model_config
-from agents.servo import DELAYS, SEARCHES, TARGET_ORDERS, TRACKERS, TRIANGULATIONS
+from agents.servo import DELAYS, SCREENS, SEARCHES, TARGET_ORDERS, TRACKERS, TRIANGULATIONS
 from envs.creature import CreatureModel
 from envs.creature.params import N_DOF
 from envs.world import head_position
@@ -34,14 +34,15 @@ from .stats import capture_rate, mean, normalized_capture_rate_ci, stratified_bo
 
 ENV_IDS = set(TIER_OF)
 BUILT_IN = ("servo", "random", "oracle")  # agents without a model file
-# built-in agents with options (``servo:ORDER+TRACKER+DELAY+SEARCH+TRIANGULATION``, any of them alone,
+# built-in agents with options (``servo:ORDER+TRACKER+DELAY+SEARCH+TRIANGULATION+SCREEN``, any of them alone,
 # ``oracle:ORDER``): for each option, in the order a name lists them, its keyword, its name in messages and its
 # choices
 WITH_OPTIONS = {"servo": (("target_order", "servo target order", TARGET_ORDERS),
                           ("tracker", "servo tracker", TRACKERS),
                           ("delay", "servo delay handling", DELAYS),
                           ("search", "servo search", SEARCHES),
-                          ("triangulation", "servo triangulation", TRIANGULATIONS)),
+                          ("triangulation", "servo triangulation", TRIANGULATIONS),
+                          ("screen", "servo screen", SCREENS)),
                 "oracle": (("order", "oracle order", ORDERS),)}
 
 
@@ -55,6 +56,7 @@ BEST_CLASSICAL = {
     "erratic": "servo:earliest_exit+imm", "evasive": "servo:earliest_exit+imm", "waves": "servo:earliest_exit+imm",
     "leaves": "servo", "latency": "servo:earliest_exit+imm+predict", "dusk": "servo:imm+sweep+exact",
     "canopy": "servo:imm+exact", "forage": "servo:imm", "current": "servo:predict",
+    "debris": "servo:imm+exact+height",
 }
 
 
@@ -97,7 +99,8 @@ def parse_agents(text: str) -> list[AgentSpec]:
     ``servo:TRACKER`` with another tracker (agents.servo.TRACKERS: ``imm``), ``servo:DELAY`` with its eyes'
     latency handled (agents.servo.DELAYS: ``predict``), ``servo:SEARCH`` searching where it sees nothing
     (agents.servo.SEARCHES: ``sweep``), ``servo:TRIANGULATION`` triangulating through the exact refraction
-    (agents.servo.TRIANGULATIONS: ``exact``), or any of them joined by ``+`` (named in that order:
+    (agents.servo.TRIANGULATIONS: ``exact``), ``servo:SCREEN`` hunting only the tracks above the water
+    (agents.servo.SCREENS: ``height``), or any of them joined by ``+`` (named in that order:
     ``servo:imm+earliest_exit`` is ``servo:earliest_exit+imm``)."""
     specs = []
     for item in [t.strip() for t in text.split(",") if t.strip()]:
@@ -227,7 +230,7 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
     start = np.ones(episodes, dtype=bool)
     done = np.zeros(episodes, dtype=bool)
     rate, success = np.zeros(episodes), np.zeros(episodes, dtype=bool)
-    value_rate, value_caught = np.zeros(episodes), np.zeros(episodes)
+    value_rate, value_caught, debris = np.zeros(episodes), np.zeros(episodes), np.zeros(episodes)
     first, energy, ret = np.full(episodes, np.nan), np.zeros(episodes), np.zeros(episodes)
     for _ in range(max_steps + 1):
         action, _ = agent.predict(obs, episode_start=start)
@@ -239,6 +242,7 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
             rate[ended] = capture_rate(info["captures"][ended], info["insects_spawned"][ended])
             success[ended] = info["is_success"][ended]
             value_caught[ended] = info["value_caught"][ended]
+            debris[ended] = info["debris_taken"][ended]
             value_rate[ended] = info["value_caught"][ended] / np.maximum(info["value_spawned"][ended], 1e-12)
             energy[ended] = info["energy"][ended]
             fc = info["first_capture_step"][ended]
@@ -271,6 +275,7 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
         "success_rate": float(success.mean()),
         "mean_time_to_first_capture_s": float(first[caught].mean()) if caught.any() else None,
         "mean_energy": float(energy.mean()), "mean_return": float(ret.mean()),
+        "mean_debris_taken": float(debris.mean()),  # floating lookalikes struck (the debris tier; 0 elsewhere)
         "times_to_first_capture_s": [round(float(t), 4) for t in first[caught]],
     }
 

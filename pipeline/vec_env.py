@@ -24,7 +24,7 @@ def make_vec_env(env_id: str, n_envs: int, seed: int, normalize: bool, stats: st
 
     venv = VecMonitor(EnvTimer(HuntSB3VecEnv(n_envs, scenario=tier, seed=seed, **env_kwargs)),
                       info_keywords=("captures", "insects_spawned", "energy", "first_capture_step", "value_caught",
-                                     "value_spawned"))
+                                     "value_spawned", "debris_taken"))
     if stats is not None and Path(stats).is_file():
         try:
             venv = VecNormalize.load(str(stats), venv)

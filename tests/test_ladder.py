@@ -59,7 +59,11 @@ def test_severity_interpolates_the_named_parameters(tier):
     assert DEFAULT_SEVERITY == 1.0 and default == full
     for name, (lo, hi) in table.items():
         assert value(full, name) == hi
-        np.testing.assert_allclose(value(half, name), 0.5 * (np.asarray(lo) + np.asarray(hi)), rtol=1e-15)
+        mid = 0.5 * (np.asarray(lo) + np.asarray(hi))
+        if isinstance(lo, int) and isinstance(hi, int):  # a count: rounded half up
+            mid = int(np.floor(mid + 0.5))
+            assert isinstance(value(half, name), int)
+        np.testing.assert_allclose(value(half, name), mid, rtol=1e-15)
     # an explicit parameter wins over the severity's
     name = next(iter(table))
     lo, hi = table[name]

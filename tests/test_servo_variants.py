@@ -121,7 +121,7 @@ def test_unknown_order_is_refused_and_the_cli_runs_the_variant(tmp_path, capsys)
                           "--no-progress"]) == 2
     err = capsys.readouterr().err
     assert f"unknown {ALL_SERVO_OPTIONS} 'fastest' in 'servo:fastest'" in err
-    assert all(word in err for word in ("target_order", "tracker", "delay", "search", "triangulation"))
+    assert all(word in err for word in ("target_order", "tracker", "delay", "search", "triangulation", "screen"))
 
 
 @pytest.mark.parametrize("text,name,options", [
@@ -140,7 +140,7 @@ def test_servo_option_strings_parse_to_the_agents_keywords(text, name, options):
 
 
 ALL_SERVO_OPTIONS = ("servo target order or servo tracker or servo delay handling or servo search or servo "
-                     "triangulation")
+                     "triangulation or servo screen")
 
 
 @pytest.mark.parametrize("text,message", [

@@ -5,11 +5,11 @@
 #   python train.py --sweep configs/sweeps/benchmark-robust.yaml    # -> runs/sweeps/benchmark-robust/
 #   python evaluate.py --benchmark runs/sweeps/benchmark-ppo runs/sweeps/benchmark-robust --robustness 0,0.5,1
 # Budget: 3M env steps per run as the PPO grid (17-23 min per trial two at a time, measured on benchmark-ppo's
-# hard runs): 35 trials, ~6-7 h.
+# hard runs): 40 trials, ~6.5-8 h.
 name: benchmark-robust
 seeds: [0, 1, 2, 3, 4]
 envs: [AmphibianHuntLeaves-v1, AmphibianHuntCanopy-v1, AmphibianHuntWaves-v1, AmphibianHuntDusk-v1,
-       AmphibianHuntLatency-v1, AmphibianHuntForage-v1, AmphibianHuntCurrent-v1]
+       AmphibianHuntLatency-v1, AmphibianHuntForage-v1, AmphibianHuntCurrent-v1, AmphibianHuntDebris-v1]
 configurations:
   ppo-randomized: {algo: ppo, config: configs/ppo.yaml, timesteps: 3000000,
                    env_kwargs: {severity_levels: [0.0, 0.25, 0.5, 0.75, 1.0]}}

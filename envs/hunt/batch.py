@@ -1,8 +1,8 @@
 """`HuntBatch`: B envs' state and buffers around the fused core; the single and the vector env share it.
 
 Each env b draws from its own Generator (``rngs[b]``) in a fixed order: at reset its insects, then its start
-pose, then (a wavy surface) its waves, then (floating leaves) its leaves, its canopy, its prey kinds and
-(a current) its water's motion; pixel noise comes in blocks of
+pose, then (a wavy surface) its waves, then (floating leaves) its leaves, its canopy, its prey kinds,
+(a current) its water's motion and (debris) its floating lookalikes; pixel noise comes in blocks of
 `NOISE_BLOCK` frames, drawn when the block runs out and discarded at reset (one Generator call per 32 frames
 instead of one per frame). So a batch reproduces B separately seeded single envs exactly. With erratic flight
 (``flight_rate`` > 0) each frame's block row also holds the flight's standard normals (K, 4 + 3), drawn in the
@@ -21,6 +21,7 @@ from envs.creature import CreatureModel
 from envs.world import InsectState, head_position, render_eyes, spawn
 from envs.world.canopy import spawn_canopy
 from envs.world.current import spawn_current
+from envs.world.debris import debris_slots, spawn_debris
 from envs.world.leaves import leaves_at, spawn_leaves
 from envs.world.prey import spawn_prey
 from envs.world.surface import spawn_waves, surface_at
@@ -101,6 +102,11 @@ class HuntBatch:
             s["value_spawned"] = value[ins.alive[0]].sum()
             if w.current:  # then (a current) its water's surge, swing and eddies
                 s["current"] = spawn_current(rng, w)
+            if w.debris:  # then its floating debris, in the slots past the insects'
+                slots = debris_slots(w)
+                s["pos"][0, slots], drift = spawn_debris(rng, w)
+                s["vel"][0, slots] = drift
+                s["debris"][0, slots] = 1
             s["first_capture_t"] = -1
             self._noise_at[b] = NOISE_BLOCK  # a fresh episode starts a fresh block
             if self._erratic:  # the episode's noise is what the Generator draws from here on
@@ -188,7 +194,8 @@ class HuntBatch:
         if self.config.obs_mode != "pixels":
             return obs
         S = self.S[idx]
-        ins = InsectState(S["pos"], S["vel"], S["alive"].astype(bool), S["spawned"])
+        # the eyes see the floating debris as they see insects
+        ins = InsectState(S["pos"], S["vel"], (S["alive"] | S["debris"]).astype(bool), S["spawned"])
         head = head_position(self.model, S["q"])
         t = S["t"]
         lag = int(self.P["lag"][0])
@@ -211,7 +218,7 @@ class HuntBatch:
             captures=S["captures"].copy(), insects_spawned=S["spawned"].copy(), insects_left=S["left"].copy(),
             insects_lost=S["lost"].copy(), is_success=S["captures"] == S["spawned"], energy=S["energy"].copy(),
             first_capture_step=S["first_capture_t"].copy(), value_caught=S["value_caught"].copy(),
-            value_spawned=S["value_spawned"].copy(), exhausted=S["tired"] > 0,
+            value_spawned=S["value_spawned"].copy(), exhausted=S["tired"] > 0, debris_taken=S["debris_taken"].copy(),
         )
         return info
 
@@ -223,5 +230,6 @@ class HuntBatch:
                     insects_left=int(st["insects_left"]), insects_lost=int(st["insects_lost"]),
                     is_success=st["captures"] == st["insects_spawned"], energy=st["energy"],
                     first_capture_step=int(st["first_capture_step"]), value_caught=st["value_caught"],
-                    value_spawned=st["value_spawned"], exhausted=st["exhausted"] > 0)
+                    value_spawned=st["value_spawned"], exhausted=st["exhausted"] > 0,
+                    debris_taken=int(st["debris_taken"]))
         return info

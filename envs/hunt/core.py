@@ -26,6 +26,7 @@ from numba import literal_unroll
 from envs.creature import _generated as gen
 from envs.creature import kernels as CK
 from envs.world.current import CURRENT_ROWS, current_now
+from envs.world.debris import drift_debris
 from envs.world.insects import EVADE_NOISE, FLIGHT, Insects, capture_segment, evade_one, flight_record, move_one
 from envs.world.leaves import leaves_now
 from envs.world.measure import EYE_RECORD, eye_record, flow_one, measure_eyes_one, measure_one
@@ -66,6 +67,7 @@ PARAMS = np.dtype([
     ("fatigue", "f8"),  # 1/J: stamina spent per joule of work (`HuntConfig.fatigue`; 0: tireless)
     ("current", "?"),  # the water moves (`WorldParams.current`; the state's current record)
     ("current_mass", "f8"),  # kg: the body's (1 + C_a) rho V (`CreatureParams.current_mass`; 0: still water)
+    ("n_debris", "i8"),  # floating lookalikes (`WorldParams.n_debris`, `envs.world.debris`; 0: none)
     ("tau_limit", "f8", (N,)), ("velocity_limit", "f8", (N,)),  # the joint limits: the BODY record's q_lower/q_upper
 ])
 
@@ -78,7 +80,8 @@ SHAPING_TERMS = tuple(t for t in REWARD_TERMS if t != "reward_capture")  # what 
 # call)
 STATS_RECORD = np.dtype([("captures", "f8"), ("insects_spawned", "f8"), ("insects_left", "f8"),
                          ("insects_lost", "f8"), ("energy", "f8"), ("first_capture_step", "f8"), ("reward", "f8"),
-                         ("value_caught", "f8"), ("value_spawned", "f8"), ("exhausted", "f8")])
+                         ("value_caught", "f8"), ("value_spawned", "f8"), ("exhausted", "f8"),
+                         ("debris_taken", "f8")])
 STATS = STATS_RECORD.names
 
 
@@ -100,6 +103,7 @@ def _write_stats(s):
     st.captures, st.insects_spawned, st.insects_left, st.insects_lost = s.captures, s.spawned, s.left, s.lost
     st.energy, st.first_capture_step, st.reward = s.energy, s.first_capture_t, s.reward
     st.value_caught, st.value_spawned, st.exhausted = s.value_caught, s.value_spawned, s.tired
+    st.debris_taken = s.debris_taken
 
 
 def state_dtype(K: int, frames: int = 0) -> np.dtype:
@@ -117,6 +121,8 @@ def state_dtype(K: int, frames: int = 0) -> np.dtype:
         # each insect's value (1, or a large prey's: `envs.world.prey`), the episode's sums, and the stamina
         # spent (`HuntConfig.fatigue`)
         ("value", "f8", (K,)), ("value_caught", "f8"), ("value_spawned", "f8"), ("tired", "u1"),
+        # the slots that hold floating debris (never alive: `envs.world.debris`) and the pieces the tongue took
+        ("debris", "u1", (K,)), ("debris_taken", "i8"),
         ("stats", STATS_RECORD),
         ("alarm", "f8", (K,)), ("flee", "f8", (K, 3)),  # evasion (`envs.world.insects.evade_one`)
         ("wave", "f8", (N_WAVES, 4)),  # a wavy surface's waves this episode (`envs.world.surface.spawn_waves`)
@@ -163,17 +169,18 @@ def pack(cfg: HuntConfig) -> tuple[np.ndarray, np.ndarray]:
 
 Limits = namedtuple("Limits", ["tau", "velocity", "lo", "hi"])
 # one env's working copies of its state record's arrays (`_step_one`), or views of them (`observe`)
-Env = namedtuple("Env", ["q", "qd", "pos", "vel", "alive", "tip"])
+Env = namedtuple("Env", ["q", "qd", "pos", "vel", "alive", "tip", "debris"])
 # the kernels' scratch, allocated once per batch call (`_scratch`): the step's (D, h, q_old, force: computed
 # torque; lost, caught: the insects), the tip path's (qa, T, tip_a, tip_b, tip_m, tip_e), the eyes' (pos_buf,
 # head, eyes), the observation's (uv_old, vis_old, front, key, order, point; eye_uv, eye_vis: each eye's own
 # detections, measurements mode), the surface now (surf: wavy; flat: (0, 4)), the leaves now (leaves,
-# (n_leaves, 2)), the frame the eyes see (seen_head, seen_pos, seen_alive: their latency) and the integrator's
-# `work`
+# (n_leaves, 2)), the frame the eyes see (seen_head, seen_pos, seen_alive: their latency), the integrator's
+# `work`, a current's (flow_accel, tau_phys) and the debris' (taken: the pieces the tongue took; shown: the
+# slots the eyes see, live insects and debris)
 Scratch = namedtuple("Scratch", ["D", "h", "tau", "q_old", "force", "jac", "lost", "caught", "qa", "T", "tip_a",
                                  "tip_b", "tip_m", "tip_e", "pos_buf", "head", "eyes", "uv_old", "vis_old", "front",
                                  "key", "order", "point", "eye_uv", "eye_vis", "surf", "flat", "leaves", "seen_head",
-                                 "seen_pos", "seen_alive", "work", "flow_accel", "tau_phys"])
+                                 "seen_pos", "seen_alive", "work", "flow_accel", "tau_phys", "taken", "shown"])
 
 
 @numba.njit(cache=True)
@@ -192,7 +199,8 @@ def _scratch(K, n_leaves):
                    np.empty(K), np.empty(K, dtype=np.int64), np.empty(3), np.empty((K, 4)),
                    np.empty((K, 2), dtype=np.uint8), np.empty((N_WAVES, 4)), np.empty((0, 4)),
                    np.empty((n_leaves, 2)), np.empty(3), np.empty((K, 3)), np.empty(K, dtype=np.uint8),
-                   CK.make_work(), np.zeros(3), np.zeros(N))
+                   CK.make_work(), np.zeros(3), np.zeros(N), np.empty(K, dtype=np.bool_),
+                   np.empty(K, dtype=np.uint8))
 
 
 def obs_size(cfg: HuntConfig) -> int:
@@ -258,6 +266,10 @@ def _observe(s, env, P, lim, body, noise, obs, scratch):
     """
     q, qd, pos, vel, alive = env.q, env.qd, env.pos, env.vel, env.alive
     uv, vis, flow = s.uv, s.vis, s.flow
+    shown = scratch.shown  # what the eyes can see: the live insects and the floating debris alike
+    debris = env.debris
+    for k in range(alive.shape[0]):
+        shown[k] = alive[k] | debris[k]
     K = alive.shape[0]
     uv_old, vis_old, key, order, point = scratch.uv_old, scratch.vis_old, scratch.key, scratch.order, scratch.point
     cam = P.eye
@@ -267,7 +279,7 @@ def _observe(s, env, P, lim, body, noise, obs, scratch):
     seen_t, slot = _seen_frame(s.t, P.lag)  # the frame the eyes report: lag frames ago
     # (two branches, here and at the measurement: the ring's copies and the env's arrays are different types)
     if P.lag > 0:
-        _remember(s, scratch.head, pos, alive, P.lag, slot, scratch)
+        _remember(s, scratch.head, pos, shown, P.lag, slot, scratch)
         place_eyes(scratch.seen_head, cam.baseline, cam.eye_height, eyes)
     else:
         place_eyes(scratch.head, cam.baseline, cam.eye_height, eyes)
@@ -285,7 +297,7 @@ def _observe(s, env, P, lim, body, noise, obs, scratch):
     if P.lag > 0:
         _measure(eyes, scratch.seen_pos, scratch.seen_alive, noise, cam, surf, leaves, canopy, s, mode, scratch)
     else:
-        _measure(eyes, pos, alive, noise, cam, surf, leaves, canopy, s, mode, scratch)
+        _measure(eyes, pos, shown, noise, cam, surf, leaves, canopy, s, mode, scratch)
     if s.t > 0:
         flow_one(uv_old, vis_old, uv, vis, 1.0 / P.control_dt, flow)
     else:  # a fresh episode has no previous frame
@@ -344,7 +356,7 @@ def observe(S, noise, P, body, obs):
     T = scratch.T
     for b in range(S.shape[0]):
         s = S[b]
-        env = Env(s.q, s.qd, s.pos, s.vel, s.alive, s.tip)
+        env = Env(s.q, s.qd, s.pos, s.vel, s.alive, s.tip, s.debris)
         gen.fk(env.q, rec, T)
         env.tip[:] = T[:3, 3]
         s.phi = _potential(env.pos, env.alive, env.tip)
@@ -392,9 +404,11 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
     """Integrate the env's (q, qd) for ``duration`` s from t_start (s into the control period) with tau held,
     in RK4 steps of at most control_dt / physics_substeps, and catch along the way: every step's tip path
     (its Hermite dense output, in straight pieces of at most PATH_PIECE) is checked against the insects
-    flying at pos + vel t; the caught ones are marked in scratch.caught. Returns (status, captures)."""
-    q, qd, pos, vel, alive = env.q, env.qd, env.pos, env.vel, env.alive
-    work, caught, T = scratch.work, scratch.caught, scratch.T
+    flying at pos + vel t; the caught ones are marked in scratch.caught (and the floating debris it touches, taken,
+    in scratch.taken). Returns (status, captures, debris taken)."""
+    q, qd, pos, vel, alive, debris = env.q, env.qd, env.pos, env.vel, env.alive, env.debris
+    work, caught, spat, T = scratch.work, scratch.caught, scratch.taken, scratch.T
+    lures = P.n_debris > 0
     tip_a, tip_b, tip_m, tip_e = scratch.tip_a, scratch.tip_b, scratch.tip_m, scratch.tip_e
     h = P.control_dt / P.physics_substeps
     work.meta[0] = 0.0
@@ -402,13 +416,14 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
     radius = P.capture_radius
     t = 0.0
     n = 0
+    n_taken = 0
     gen.fk(q, body, T)
     for i in range(3):
         tip_a[i] = T[i, 3]
     while duration - t > 1e-9 * h:
         status, taken = CK.advance(q, qd, tau, body, water, True, min(h, duration - t), work)
         if status != CK.OK:
-            return status, n
+            return status, n, n_taken
         # the step's tip path: its length through the midpoint, then that many straight pieces
         _tip_at(q, taken, 0.5, body, work, scratch, tip_m)
         gen.fk(q, body, T)
@@ -428,11 +443,13 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
                 _tip_at(q, taken, j / pieces, body, work, scratch, tip_b)
             tb = t_start + t + taken * j / pieces
             n += capture_segment(pos, vel, alive, ta, tb, tip_a, tip_b, radius, caught)
+            if lures:  # the sticky tip takes floating debris too (for nothing)
+                n_taken += capture_segment(pos, vel, debris, ta, tb, tip_a, tip_b, radius, spat)
             ta = tb
             for i in range(3):
                 tip_a[i] = tip_b[i]
         t += taken
-    return CK.OK, n
+    return CK.OK, n, n_taken
 
 
 PATH_PIECE = 0.002  # m: longest straight piece of the tip path that capture checks
@@ -462,8 +479,8 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     dt = P.control_dt
     # work on contiguous copies: numba types record fields as any-layout arrays, which cost more in the
     # hot loops; they are written back at the end
-    env = Env(s.q.copy(), s.qd.copy(), s.pos.copy(), s.vel.copy(), s.alive.copy(), s.tip.copy())
-    q, qd, pos, vel, alive, tip = env
+    env = Env(s.q.copy(), s.qd.copy(), s.pos.copy(), s.vel.copy(), s.alive.copy(), s.tip.copy(), s.debris.copy())
+    q, qd, pos, vel, alive, tip, debris = env
     for i in range(N):
         if not math.isfinite(action[i]):
             return CK.NONFINITE
@@ -471,9 +488,11 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     # along its integrated path while the insects fly straight (they turn only at the step's end)
     for k in range(K):
         caught[k] = False
+        scratch.taken[k] = False
     q0 = q.copy()
     e_step = 0.0
     n_caught = 0
+    n_taken = 0
     tau_phys = tau  # what the physics gets: the actuators' tau, plus a current's push
     if P.current:  # the water's velocity and push, held over the control period (still water: work.flow stays 0)
         tau_phys = scratch.tau_phys
@@ -488,10 +507,11 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
                 for i in range(N):
                     tau_phys[i] = tau[i] + s.tau_water[i]
             q_old[:] = q
-            status, got = _hunt_physics(env, tau_phys, j * dt / n_loop, dt / n_loop, P, body, scratch)
+            status, got, took = _hunt_physics(env, tau_phys, j * dt / n_loop, dt / n_loop, P, body, scratch)
             if status != CK.OK:
                 return status
             n_caught += got
+            n_taken += took
             for i in range(N):
                 e_step += abs(tau[i] * (q[i] - q_old[i]))
     else:
@@ -500,7 +520,7 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
             tau[i] = min(max(action[i], -1.0), 1.0) * tlim[i]
             if P.current:
                 tau_phys[i] = tau[i] + s.tau_water[i]
-        status, n_caught = _hunt_physics(env, tau_phys, 0.0, dt, P, body, scratch)
+        status, n_caught, n_taken = _hunt_physics(env, tau_phys, 0.0, dt, P, body, scratch)
         if status != CK.OK:
             return status
         for i in range(N):
@@ -514,6 +534,9 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     s.lost += move_one(Insects(pos, vel, alive, scratch.lost), noise[:, PIXEL_NOISE:], P.flight)
     if P.flight.evasive:  # the insects that saw the tip loom (s.tip: still the step's start)
         evade_one(pos, vel, alive, s.alarm, s.flee, s.tip, tip, noise[:, PIXEL_NOISE:], P.flight)
+    if P.n_debris > 0:  # the debris the tongue left drifts on
+        drift_debris(pos, vel, debris, P.arena_half_width, dt)
+        s.debris_taken += n_taken
     if n_caught > 0 and s.captures == 0:
         s.first_capture_t = s.t + 1
     s.captures += n_caught
@@ -553,7 +576,7 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     s.reward = _total_reward(rew, P.sparse)
     s.phi = phi_new
     _observe(s, env, P, lim, body, noise, obs, scratch)
-    s.q[:], s.qd[:], s.pos[:], s.vel[:], s.alive[:], s.tip[:] = q, qd, pos, vel, alive, tip
+    s.q[:], s.qd[:], s.pos[:], s.vel[:], s.alive[:], s.tip[:], s.debris[:] = q, qd, pos, vel, alive, tip, debris
     _write_stats(s)
     return CK.OK
 

@@ -2,7 +2,8 @@
 
 A pinhole camera behind and above the creature (following its body) sees the water surface as a
 translucent sheet over the arena, the body, the jaw and tongue chain, both eyes and the insects (and, with a
-current, the water's velocity at the body as an arrow); both eye images are inset in the top-right corner.
+current, the water's velocity at the body as an arrow; floating debris as brown specks); both eye images are
+inset in the top-right corner.
 """
 
 from __future__ import annotations
@@ -71,7 +72,12 @@ def render_frame(batch, b: int) -> np.ndarray:
         rr = max(2.0, F * 0.006 / p[2])
         d.ellipse([p[0] - rr, p[1] - rr, p[0] + rr, p[1] + rr], fill=(25, 25, 25))
         d.line([p[0] - 2 * rr, p[1] - rr, p[0] + 2 * rr, p[1] - rr], fill=(90, 90, 90), width=1)
-    ins = InsectState(s["pos"][None], s["vel"][None], s["alive"][None].astype(bool), np.array([s["spawned"]]))
+    for k in np.flatnonzero(s["debris"]):  # floating debris: a brown speck on the surface (an insect to the eyes)
+        p = _project(s["pos"][k], cam)
+        rr = max(2.0, F * 0.006 / p[2])
+        d.ellipse([p[0] - rr, p[1] - 0.5 * rr, p[0] + rr, p[1] + 0.5 * rr], fill=(120, 80, 40))
+    seen = (s["alive"] | s["debris"])[None].astype(bool)
+    ins = InsectState(s["pos"][None], s["vel"][None], seen, np.array([s["spawned"]]))
     views = render_eyes(head, ins, cfg.world, cfg.eye)[0]
     S = views.shape[-1]
     scale = max(1, 96 // S)

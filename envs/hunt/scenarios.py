@@ -36,6 +36,9 @@ severity=0.5)``; without it, a ladder tier runs at `DEFAULT_SEVERITY`.
 * current (disturbance and timing): the water moves, a surge starting mid-episode, the orbital swing under
   swell and band-limited eddies (`envs.world.current`), and pushes the body through its drag, which the
   creature's own model of itself (still water) does not know; the eyes report the scene a few frames late.
+* debris (breaks 9, every blob is an insect): insect-sized specks float on the surface and drift with it
+  (`envs.world.debris`); the eyes see them as they see insects, and the tongue that strikes one takes it for
+  nothing (`info["debris_taken"]`).
 * canopy (breaks 5): foliage overhangs the pond at ``canopy_height``; an insect an eye sees against it has no
   contrast and is not detected (`envs.world.canopy`). The hiding depends on the viewpoint: the insects flicker
   in and out of each eye's view as the head moves, and the two eyes often disagree.
@@ -180,6 +183,16 @@ SCENARIOS: dict[str, dict] = {
             "latency": (0.0, 0.06),  # s: 3 frames at 50 Hz (the latency tier's 0.2 s is its own rung)
         },
     },
+    "debris": {
+        "id": "AmphibianHuntDebris-v1",
+        "base": "hard",
+        "breaks": "9: the nearest insect is the optimal one (every blob the eyes see is an insect)",
+        "mechanism": "insect-sized specks float on the surface and drift; the eyes see them as insects",
+        "severity": {
+            # pieces in the arena: the 3 slots past hard's 5 insects (of its 8); rounded half up in between
+            "n_debris": (0, 3),
+        },
+    },
 }
 
 # a ladder tier inherits its base tier's time limit and parameters (so every reader of SCENARIOS[t]["params"]
@@ -201,11 +214,14 @@ BASE_TIERS = tuple(name for name in SCENARIOS if name not in LADDER)
 
 
 def _lerp(lo, hi, s: float):
-    """lo + s (hi - lo), elementwise over pairs; exactly lo at s = 0 and exactly hi at s = 1."""
+    """lo + s (hi - lo), elementwise over pairs; exactly lo at s = 0 and exactly hi at s = 1. A count (both
+    ends integers) is rounded half up: (0, 3) gives 2 at severity 0.5."""
     if isinstance(lo, tuple):
         return tuple(_lerp(a, b, s) for a, b in zip(lo, hi, strict=True))
     if s == 1.0:
         return hi
+    if isinstance(lo, int) and isinstance(hi, int):
+        return int(math.floor(lo + s * (hi - lo) + 0.5))
     return lo + s * (hi - lo)
 
 

@@ -199,6 +199,12 @@ class WorldParams:
     current_swing: float = 0.0  # m/s: the swing's orbital speed
     current_period: float = 2.0  # s: the swell's period
     current_eddies: float = 0.0  # m/s: the eddies' rms speed per component
+    # floating debris that looks like prey (`envs.world.debris`, the ladder's debris tier; 0: none, assumption
+    # 9's "the nearest insect"): specks on the surface, insect-sized, drifting with the surface water; the eyes
+    # see them as they see insects, the tongue takes (and the creature spits out) one it touches, for nothing
+    n_debris: int = 0  # pieces in the arena, in the insect slots past n_insects' maximum
+    debris_height: float = 0.002  # m above the water: a floating seed's or husk's top
+    debris_drift: float = 0.05  # m/s: the surface drift that carries them (the floating leaves')
     boundary: str = "bounce"  # "bounce" off the arena walls, or "leave" (the insect is lost)
     capture_radius: float = 0.01  # m, tongue tip to insect centre for a catch (assumption 4)
     insect_radius: float = 0.004  # m, body radius of an insect (sets its blob size in the images)
@@ -210,7 +216,7 @@ class WorldParams:
                      "evade_closing", "evade_latency", "evade_speed", "evade_time", "wave_slope",
                      "leaf_cover", "leaf_radius", "leaf_drift", "canopy_cover", "canopy_radius",
                      "canopy_height", "large_fraction", "large_value", "large_speed", "current_surge",
-                     "current_swing", "current_period", "current_eddies"):
+                     "current_swing", "current_period", "current_eddies", "debris_height", "debris_drift"):
             v = getattr(self, name)
             _check(n, name, _is_real(v), v, "must be a finite number")
         _check(n, "n_water", 1.0 <= self.n_water <= MAX_N_WATER, self.n_water,
@@ -293,6 +299,14 @@ class WorldParams:
                    f"body's actuators hold about 0.9 m/s of current)")
         _check(n, "current_period", 0.5 <= self.current_period <= 20.0, self.current_period,
                "must be in [0.5, 20] s (a swell's period)")
+        free = self.max_insects - self.n_insects[1]
+        _check(n, "n_debris", _is_int(self.n_debris) and 0 <= self.n_debris <= free, self.n_debris,
+               f"must be an integer in [0, {free}] (the insect slots past n_insects' maximum {self.n_insects[1]}, "
+               f"of max_insects = {self.max_insects}, hold the debris)")
+        _check(n, "debris_height", 0 < self.debris_height < self.insect_height[0], self.debris_height,
+               f"must be in (0, {self.insect_height[0]:g}) m (on the water, below the insects' height band)")
+        _check(n, "debris_drift", 0 <= self.debris_drift <= 1.0, self.debris_drift,
+               "must be in [0, 1] m/s (a surface drift: a few % of the wind speed)")
         if self.canopy:  # (inert under an open sky, whatever the insects' heights)
             _check(n, "canopy_height", self.insect_height[1] < self.canopy_height <= MAX_CANOPY_HEIGHT,
                    self.canopy_height, f"must be above the insects' height band ({self.insect_height[1]:g} m) and "
@@ -340,6 +354,11 @@ class WorldParams:
     def prey_kinds(self) -> bool:
         """Some insects are large prey (the ladder's forage tier): the insects' values differ."""
         return self.large_fraction > 0
+
+    @property
+    def debris(self) -> bool:
+        """Floating debris that looks like prey (the ladder's debris tier)."""
+        return self.n_debris > 0
 
     @property
     def canopy(self) -> bool:
