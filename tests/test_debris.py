@@ -118,3 +118,14 @@ def test_the_height_screen_leaves_the_specks_on_the_water_alone():
 def test_bad_debris_parameters_are_named(kwargs, name):
     with pytest.raises(ValueError, match=f"WorldParams.{name}"):
         WorldParams(n_insects=(2, 5), **kwargs)
+
+
+def test_the_rendered_scene_draws_the_specks():
+    colour = np.array([120, 80, 40])
+    frames = {}
+    for kwargs in ({}, {"n_debris": 0}):
+        env = gym.make(ID, render_mode="rgb_array", **kwargs)
+        env.reset(seed=0)
+        env.step(np.zeros(7, np.float32))
+        frames[len(kwargs)] = (env.render() == colour).all(axis=-1).sum()
+    assert frames[0] > 5 and frames[1] == 0
