@@ -95,8 +95,12 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
         raise ConfigError(f"--robustness-episodes must be >= 1, got {args.robustness_episodes}")
     if args.robustness_runs is not None and args.robustness_runs < 1:
         raise ConfigError(f"--robustness-runs must be >= 1, got {args.robustness_runs}")
+    from pipeline.eval_cache import DEFAULT_DIR
+
+    cache = None if args.no_eval_cache else Path(args.eval_cache or DEFAULT_DIR)
     results = build_results(dirs, args.episodes, args.seed, severities=severities,
-                            robustness_episodes=robustness_episodes, robustness_runs=args.robustness_runs)
+                            robustness_episodes=robustness_episodes, robustness_runs=args.robustness_runs,
+                            cache_dir=cache)
     out = Path(args.out or "results")
     write_results(results, out)  # first: an export that fails loses none of the evaluations
     if args.export_models is not None:
@@ -126,7 +130,8 @@ def main(argv: list[str] | None = None) -> int:
                          "tracks' exit times), servo:imm (the servo tracking with interacting multiple models), "
                          "servo:predict (the servo predicting over its eyes' latency), servo:sweep (the servo "
                          "searching the arena when it sees nothing), servo:exact (the servo triangulating through "
-                         "the exact refraction), any of them joined by + "
+                         "the exact refraction), servo:height (the servo hunting only tracks above the water), "
+                         "any of them joined by + "
                          "(servo:earliest_exit+imm+predict), ppo=PATH, sac=PATH; "
                          "default: servo,random (with --sweep: servo)")
     ap.add_argument("--env", default=None, help="default: AmphibianHunt-v1 (with --sweep: the sweep's envs)")
@@ -150,6 +155,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--robustness-episodes", type=int, default=None, help="episodes per robustness point (100)")
     ap.add_argument("--robustness-runs", type=int, default=None, metavar="N",
                     help="robustness curves from each configuration's first N runs by seed (default: all)")
+    ap.add_argument("--eval-cache", default=None, metavar="DIR",
+                    help="with --benchmark: reuse the evaluations stored here and store the new ones (default "
+                         "runs/eval_cache; keyed by the agent's files or code, the env id and kwargs, the episodes)")
+    ap.add_argument("--no-eval-cache", action="store_true", help="with --benchmark: evaluate everything anew")
     ap.add_argument("--export-models", default=None, metavar="DIR",
                     help="with --benchmark: copy each configuration's median-seed run per tier into DIR (models/) "
                          "as CONFIGURATION-TIER.zip with its normalization stats, config and logs")

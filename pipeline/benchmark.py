@@ -35,6 +35,7 @@ from agents.policy import model_config
 from envs.hunt import HuntConfig
 from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS
 
+from .eval_cache import evaluate_cached
 from .evaluation import BEST_CLASSICAL, TIER_OF, evaluate_agent, parse_agents
 from .stats import iqm, stratified_bootstrap_ci
 from .sweep import read_events
@@ -105,10 +106,11 @@ def probability_of_improvement(scores: np.ndarray, reference: float, reps: int =
     return list(stratified_bootstrap_ci([scores], share, reps, seed))
 
 
-def _reference_row(name: str, env_id: str, episodes: int, seed: int, world: dict[str, Any]) -> dict[str, Any]:
+def _reference_row(name: str, env_id: str, episodes: int, seed: int, world: dict[str, Any],
+                   cache_dir: Path | None = None) -> dict[str, Any]:
     agent = BEST_CLASSICAL[TIER_OF[env_id]] if name == "classical" else name
     (spec,) = parse_agents(agent)
-    row = evaluate_agent(spec, env_id, episodes, seed, world)
+    row = evaluate_cached(spec, env_id, episodes, seed, world, cache_dir)
     score, norm = _score(row, env_id, world)
     score_ci, norm_ci = _score_cis(row, env_id, world)
     return {"agent": name, "agent_spec": agent, "kind": "reference", "env": env_id, "world_kwargs": world,
@@ -124,7 +126,8 @@ def _reference_row(name: str, env_id: str, episodes: int, seed: int, world: dict
             "env_steps": None, "wall_clock_s": None}
 
 
-def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None) -> list[dict[str, Any]]:
+def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None,
+              cache_dir: Path | None = None) -> list[dict[str, Any]]:
     """Each finished trial of a sweep dir evaluated on the held-out episodes."""
     summary = load_results(sweep_dir)
     episodes = episodes or summary["evaluation"]["episodes"]
@@ -139,7 +142,7 @@ def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None) -> list[d
         if t["status"] != "done":
             continue
         (spec,) = parse_agents(f"{t['algo']}={run_dir / 'model.zip'}")
-        row = evaluate_agent(spec, t["env"], episodes, seed)
+        row = evaluate_cached(spec, t["env"], episodes, seed, None, cache_dir)
         world = world_kwargs(spec.env_kwargs)
         score, norm = _score(row, t["env"], world)
         trained = (model_config(run_dir / "model.zip").get("env_kwargs") or {}).get("severity_levels")
@@ -227,7 +230,7 @@ def _curve(agent: str, trained: str, tier: str, severities: list[float], scores:
 
 
 def robustness(runs: list[dict[str, Any]], severities: list[float], episodes: int, seed: int,
-               reps: int = 5000, max_runs: int | None = None) -> list[dict[str, Any]]:
+               reps: int = 5000, max_runs: int | None = None, cache_dir: Path | None = None) -> list[dict[str, Any]]:
     """Robustness curves per ladder tier (safe-control-gym's protocol: train at nominal, evaluate over the
     severity sweep): the oracle and the best classical hunter, the runs trained on the tier (at their
     severity, 1 by default) and the runs trained on its base tier (severity 0's world: zero-shot), each
@@ -249,12 +252,14 @@ def robustness(runs: list[dict[str, Any]], severities: list[float], episodes: in
         normalized = not HuntConfig.from_kwargs(tier).world.evasive
         for name in ("oracle", "classical"):
             (spec,) = parse_agents(BEST_CLASSICAL[tier] if name == "classical" else name)
-            per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed, normalized)]) for s in severities]
+            per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed, normalized, cache_dir)])
+                     for s in severities]
             curves.append(_curve(name, "-", tier, severities, per_s, normalized, reps, seed))
         for label, trained, rs in sources:
             chosen = sorted(rs, key=lambda r: r["seed"])[:max_runs]
             specs = [parse_agents(f"{r['algo']}={r['model']}")[0] for r in chosen]
-            per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed, normalized) for spec in specs])
+            per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed, normalized, cache_dir)
+                               for spec in specs])
                      for s in severities]
             curves.append(_curve(label, trained, tier, severities, per_s, normalized, reps, seed))
     return curves
@@ -267,10 +272,11 @@ def _trained_on(tier: str, run: dict[str, Any]) -> str:
     return f"{tier} at severity {run['severity']:g}"
 
 
-def _severity_score(spec: Any, env_id: str, severity: float, episodes: int, seed: int, normalized: bool) -> float:
+def _severity_score(spec: Any, env_id: str, severity: float, episodes: int, seed: int, normalized: bool,
+                    cache_dir: Path | None = None) -> float:
     """An agent's score on ``env_id`` at ``severity``: normalized by the bound, or (``normalized`` False: the
     tier has no bound at its harsher severities) the score itself at every severity, one measure a curve."""
-    row = evaluate_agent(spec, env_id, episodes, seed, {**spec.env_kwargs, "severity": severity})
+    row = evaluate_cached(spec, env_id, episodes, seed, {**spec.env_kwargs, "severity": severity}, cache_dir)
     score, norm = _score(row, env_id)
     return norm if normalized else score
 
@@ -309,12 +315,15 @@ def plot_robustness(curves: list[dict[str, Any]], path: Path) -> None:
 
 def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int | None = None,
                   reps: int = 5000, severities: list[float] | None = None,
-                  robustness_episodes: int = 100, robustness_runs: int | None = None) -> dict[str, Any]:
+                  robustness_episodes: int = 100, robustness_runs: int | None = None,
+                  cache_dir: Path | None = None) -> dict[str, Any]:
+    """The benchmark's results from these sweep dirs (module doc); ``cache_dir``: reuse and store each
+    evaluation's row there (`pipeline.eval_cache`; None evaluates everything)."""
     if not sweep_dirs:
         raise ConfigError("--benchmark needs at least one sweep dir")
     runs: list[dict[str, Any]] = []
     for d in sweep_dirs:
-        runs += _run_rows(Path(d), episodes, seed)
+        runs += _run_rows(Path(d), episodes, seed, cache_dir)
     if not runs:
         raise ConfigError(f"no finished trials in {', '.join(str(d) for d in sweep_dirs)}")
     # one row per (env, world, sweep, configuration); references per (env, world): the same episodes
@@ -328,7 +337,8 @@ def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int
     for env_id, world in dict.fromkeys((e, w) for e, w, _, _ in groups):
         first = next(r for r in runs if r["env"] == env_id)
         kw = json.loads(world)
-        refs = {name: _reference_row(name, env_id, first["episodes"], first["eval_seed"], kw) for name in REFERENCES}
+        refs = {name: _reference_row(name, env_id, first["episodes"], first["eval_seed"], kw, cache_dir)
+                for name in REFERENCES}
         rows += refs.values()
         for (e, w, sweep, cname), group in groups.items():
             if (e, w) != (env_id, world):
@@ -340,8 +350,8 @@ def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int
             labelled.append((label, group))
             verdicts.append({"env": env_id, "severity": row["severity"], "agent": label,
                              "verdict": verdict(row, refs["classical"])})
-    curves = (robustness(runs, severities, robustness_episodes, runs[0]["eval_seed"], reps, robustness_runs)
-              if severities else [])
+    curves = (robustness(runs, severities, robustness_episodes, runs[0]["eval_seed"], reps, robustness_runs,
+                         cache_dir) if severities else [])
     learning = [c for c in (learning_curves(label, group, reps) for label, group in labelled) if c is not None]
     return {"episodes": runs[0]["episodes"], "eval_seed": runs[0]["eval_seed"], "bootstrap_reps": reps,
             "learning_curves": learning,

@@ -431,9 +431,11 @@ def test_the_report_counts_a_trial_finished_after_the_sweep_recorded_it(killed_s
     assert [r["trial"] for r in report["retried"]] == [KILLED]
 
 
-def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_sweep, tmp_path, capsys):
+def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_sweep, tmp_path, capsys,
+                                                                          monkeypatch):
+    cache = tmp_path / "cache"
     out = cli("evaluate.py", "--benchmark", str(killed_sweep["out"]), "--episodes", "3", "--out", str(tmp_path),
-              "--export-models", str(tmp_path / "models"), "--verify-seed", "20000")
+              "--export-models", str(tmp_path / "models"), "--verify-seed", "20000", "--eval-cache", str(cache))
     assert out.returncode == 0, out.stderr
     results = json.loads((tmp_path / "benchmark.json").read_text())
     rows = {r["agent"]: r for r in results["rows"]}
@@ -466,6 +468,21 @@ def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_
     assert ppo["probability_of_improvement"] == pytest.approx(share, abs=1e-4)
     lo, hi = ppo["probability_of_improvement_ci95"]
     assert 0 <= lo <= ppo["probability_of_improvement"] <= hi <= 1
+    # every evaluation was stored (2 runs, 3 references); built again from the cache alone, the rows are the same
+    assert len(list(cache.glob("*.json"))) == 5
+    import pipeline.eval_cache
+    from pipeline.benchmark import build_results
+
+    def no_evaluation(*args, **kwargs):
+        raise AssertionError("evaluated despite the cache")
+
+    monkeypatch.setattr(pipeline.eval_cache, "evaluate_agent", no_evaluation)
+    again_rows = build_results([killed_sweep["out"]], episodes=3, cache_dir=cache)["rows"]
+    assert [r["agent"] for r in again_rows] == list(rows)
+    for a, b in zip(again_rows, results["rows"], strict=True):  # (the exported models' rows gained their paths)
+        for key in ("capture_rate", "capture_rate_ci95", "normalized_capture_rate", "score_value"):
+            assert a[key] == b[key], key
+    assert again_rows[-1]["per_seed_score"] == ppo["per_seed_score"]
     (verdict,) = results["verdicts"]
     assert verdict["verdict"].startswith("ppo has no verdict yet (2 seeds) against servo (")  # 3 runs at least
     assert "of the ceiling" in verdict["verdict"]

@@ -1,0 +1,63 @@
+"""The evaluation cache (`pipeline.eval_cache`): a row is reused only for the same agent, env and episodes."""
+
+import json
+
+import pytest
+
+import pipeline.eval_cache as ec
+from pipeline.evaluation import AgentSpec, parse_agents
+
+
+def test_a_cached_row_is_the_evaluation_and_any_change_of_what_is_played_misses(tmp_path, monkeypatch):
+    (servo,) = parse_agents("servo")
+    row = ec.evaluate_cached(servo, "AmphibianHuntEasy-v1", 2, 10000, None, tmp_path)
+    (stored,) = tmp_path.glob("*.json")
+    assert json.loads(stored.read_text()) == json.loads(json.dumps(row))
+    calls = []
+    real = ec.evaluate_agent
+
+    def counted(*args):
+        calls.append(args)
+        return real(*args)
+
+    monkeypatch.setattr(ec, "evaluate_agent", counted)
+    again = ec.evaluate_cached(servo, "AmphibianHuntEasy-v1", 2, 10000, None, tmp_path)
+    assert calls == [] and again["capture_rate"] == row["capture_rate"]
+    key = ec.cache_key(servo, "AmphibianHuntEasy-v1", 2, 10000, None)
+    for other in (ec.cache_key(servo, "AmphibianHuntEasy-v1", 3, 10000, None),
+                  ec.cache_key(servo, "AmphibianHuntEasy-v1", 2, 10001, None),
+                  ec.cache_key(servo, "AmphibianHunt-v1", 2, 10000, None),
+                  ec.cache_key(servo, "AmphibianHuntEasy-v1", 2, 10000, {"pixel_noise": 1.0}),
+                  ec.cache_key(parse_agents("servo:imm")[0], "AmphibianHuntEasy-v1", 2, 10000, None),
+                  ec.cache_key(parse_agents("oracle")[0], "AmphibianHuntEasy-v1", 2, 10000, None)):
+        assert other != key
+    ec.evaluate_cached(servo, "AmphibianHuntEasy-v1", 2, 10000, None, None)  # no cache: evaluated, nothing stored
+    assert len(calls) == 1 and len(list(tmp_path.glob("*.json"))) == 1
+
+
+def test_a_models_key_follows_its_files_and_a_built_in_agents_its_code(tmp_path, monkeypatch):
+    model = tmp_path / "model.zip"
+    model.write_bytes(b"one")
+    spec = AgentSpec("ppo:model", "ppo", model)
+    key = ec.cache_key(spec, "AmphibianHuntEasy-v1", 2, 10000, None)
+    assert ec.cache_key(AgentSpec("ppo:renamed", "ppo", model), "AmphibianHuntEasy-v1", 2, 10000, None) == key
+    model.write_bytes(b"second")  # retrained: another model
+    assert ec.cache_key(spec, "AmphibianHuntEasy-v1", 2, 10000, None) != key
+    key = ec.cache_key(spec, "AmphibianHuntEasy-v1", 2, 10000, None)
+    (tmp_path / "vecnormalize.pkl").write_bytes(b"stats")  # its normalization statistics appear beside it
+    assert ec.cache_key(spec, "AmphibianHuntEasy-v1", 2, 10000, None) != key
+    gains = tmp_path / "servo.yaml"
+    gains.write_text("a: 1\n")
+    monkeypatch.setattr(ec, "BUILT_IN_SOURCES", (gains,))
+    (servo,) = parse_agents("servo")
+    before = ec.cache_key(servo, "AmphibianHuntEasy-v1", 2, 10000, None)
+    gains.write_text("a: 22\n")  # an edited gain: the servo plays otherwise
+    assert ec.cache_key(servo, "AmphibianHuntEasy-v1", 2, 10000, None) != before
+
+
+def test_a_row_cut_short_is_evaluated_again(tmp_path):
+    (servo,) = parse_agents("servo")
+    path = tmp_path / f"{ec.cache_key(servo, 'AmphibianHuntEasy-v1', 2, 10000, None)}.json"
+    path.write_text('{"capture_rate": 0.')
+    row = ec.evaluate_cached(servo, "AmphibianHuntEasy-v1", 2, 10000, None, tmp_path)
+    assert json.loads(path.read_text())["capture_rate"] == row["capture_rate"] == pytest.approx(1.0)
