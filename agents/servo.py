@@ -333,11 +333,12 @@ class VisualServoAgent(ServoController):
         out[..., :3] += x[..., 3:] * self._age[:, None, None]
         return out
 
-    def _huntable(self) -> np.ndarray:
-        """(B, M): the tracks it may hunt: live ones, or (screen "height") those flying above the water."""
+    def _huntable(self, x: np.ndarray) -> np.ndarray:
+        """(B, M): the tracks it may choose (x: their estimates): live ones, or (screen "height") those flying
+        above the water. A target is kept mid-strike while its track lives, whatever its height."""
         active = self.tracker.active
         if self.screen == "height":
-            active = active & (self.estimate()[..., 2] >= self.gains.screen_height)
+            active = active & (x[..., 2] >= self.gains.screen_height)
         return active
 
     def _choose_targets(self, head: np.ndarray) -> None:
@@ -345,17 +346,22 @@ class VisualServoAgent(ServoController):
             self._choose_planned(head)
             return
         tr = self.tracker
-        dist = np.linalg.norm(self.estimate()[..., :3] - head[:, None, :], axis=-1)
-        huntable = self._huntable()
+        x = self.estimate()
+        idx = np.arange(self.n_envs)
+        dist = np.linalg.norm(x[..., :3] - head[:, None, :], axis=-1)
+        huntable = self._huntable(x)
         dist = np.where(huntable & (tr.hits >= 2), dist, np.inf)
         best = dist.argmin(axis=1)
-        has_best = np.isfinite(dist[np.arange(self.n_envs), best])
+        has_best = np.isfinite(dist[idx, best])
         cur = self.target
-        cur_ok = (cur >= 0) & huntable[np.arange(self.n_envs), np.maximum(cur, 0)]
-        cur_d = np.where(cur_ok, dist[np.arange(self.n_envs), np.maximum(cur, 0)], np.inf)
-        switch = has_best & (~cur_ok | (dist[np.arange(self.n_envs), best] < self.gains.retarget_ratio * cur_d))
-        switch &= self.mode == APPROACH  # never change target mid-strike
-        self.target = np.where(switch, best, np.where(cur_ok, cur, -1))
+        approach = self.mode == APPROACH
+        cur_live = (cur >= 0) & tr.active[idx, np.maximum(cur, 0)]
+        cur_ok = cur_live & huntable[idx, np.maximum(cur, 0)]
+        cur_d = np.where(cur_ok, dist[idx, np.maximum(cur, 0)], np.inf)
+        switch = has_best & (~cur_ok | (dist[idx, best] < self.gains.retarget_ratio * cur_d))
+        switch &= approach  # never change target mid-strike
+        keep = np.where(approach, cur_ok, cur_live)
+        self.target = np.where(switch, best, np.where(keep, cur, -1))
 
     def _choose_planned(self, head: np.ndarray) -> None:
         """The oracle's planner (`agents.oracle.plan_targets`) on the confirmed tracks' constant-velocity
@@ -367,7 +373,7 @@ class VisualServoAgent(ServoController):
 
         tr = self.tracker
         x = np.ascontiguousarray(self.estimate())
-        active = self._huntable()
+        active = self._huntable(x)
         alive = active & (tr.hits >= EXIT_MIN_HITS)
         alive |= active & (tr.hits >= 2) & ~alive.any(axis=1, keepdims=True)  # none converged yet: any confirmed
         horizon = np.inf if self.max_episode_steps is None else float(self.max_episode_steps)

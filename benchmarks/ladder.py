@@ -52,7 +52,7 @@ def play(agent_name: str, env_id: str, severity: float, episodes: int, seed: int
     bound = counts[:, 1] / np.maximum(counts[:, 0], 1)
     value_bound = values[:, 1] / np.maximum(values[:, 0], 1e-12)
     rate, success, first = np.zeros(episodes), np.zeros(episodes, bool), np.full(episodes, np.nan)
-    value_rate = np.zeros(episodes)
+    value_rate, debris = np.zeros(episodes), np.zeros(episodes)
     done, start = np.zeros(episodes, bool), np.ones(episodes, bool)
     for _ in range(steps + 1):
         action, _ = agent.predict(obs, episode_start=start)
@@ -62,6 +62,7 @@ def play(agent_name: str, env_id: str, severity: float, episodes: int, seed: int
         rate[ended] = capture_rate(info["captures"][ended], info["insects_spawned"][ended])
         success[ended] = info["is_success"][ended]
         value_rate[ended] = info["value_caught"][ended] / np.maximum(info["value_spawned"][ended], 1e-12)
+        debris[ended] = info["debris_taken"][ended]
         fc = info["first_capture_step"][ended]
         first[ended] = np.where(fc >= 0, fc * vec.unwrapped.config.control_dt, np.nan)
         done |= ended
@@ -72,7 +73,7 @@ def play(agent_name: str, env_id: str, severity: float, episodes: int, seed: int
     return {"rate": rate.mean(), "ci": bootstrap_ci(rate, seed), "bound": bound.mean(), "norm": norm,
             "value_rate": value_rate.mean(), "value_ci": bootstrap_ci(value_rate, seed),
             "value_bound": value_bound.mean(), "value_norm": vnorm,
-            "success": success.mean(), "unreachable": (counts[:, 2] < counts[:, 0]).mean(),
+            "success": success.mean(), "debris": debris.mean(), "unreachable": (counts[:, 2] < counts[:, 0]).mean(),
             "first": float(np.nanmean(first)) if np.isfinite(first).any() else None}
 
 
@@ -90,8 +91,8 @@ def main() -> None:
     overrides = parse_pairs(args.env_kwargs, "--env-kwargs", "name")
     print(f"{args.episodes} episodes, seeds {args.seed}-{args.seed + args.episodes - 1}, overrides {overrides}")
     print("| tier | severity | agent | capture rate | 95% CI | bound | normalized | 95% CI | success | 1st catch (s) | "
-          "value rate | 95% CI | value bound | normalized value | 95% CI |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+          "value rate | 95% CI | value bound | normalized value | 95% CI | specks taken |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for tier in args.tiers.split(","):
         env_id = SCENARIOS[tier]["id"]
         for severity in (float(s) for s in args.severities.split(",")):
@@ -106,7 +107,7 @@ def main() -> None:
                       f"{r['bound']:.3f} | {n:.3f} | [{n_lo:.3f}, {n_hi:.3f}] | {r['success']:.2f} | "
                       f"{'-' if r['first'] is None else format(r['first'], '.2f')} | {r['value_rate']:.3f} | "
                       f"[{vlo:.3f}, {vhi:.3f}] | {r['value_bound']:.3f} | {vn:.3f} | [{vn_lo:.3f}, {vn_hi:.3f}] | "
-                      f"<!-- {took:.0f} s -->", flush=True)
+                      f"{r['debris']:.2f} | <!-- {took:.0f} s -->", flush=True)
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@
 import gymnasium as gym
 import numpy as np
 import pytest
+from episodes import first_episode_captures
 
 import envs  # noqa: F401
 from agents import VisualServoAgent
@@ -28,15 +29,22 @@ def test_the_debris_floats_in_the_slots_past_the_insects_and_drifts_round_the_ar
     drift = s["vel"][slots]
     np.testing.assert_allclose(np.linalg.norm(drift, axis=1), w.debris_drift, rtol=1e-12)
     assert np.all(drift == drift[0]) and np.all(drift[:, 2] == 0)  # one surface drift for all
-    start = s["pos"][slots].copy()
     a = w.arena_half_width
-    for t in range(1, 501):  # 10 s: 0.5 m of drift, so some piece comes back in at the far side
+    s["pos"][5, :2] = a - 0.01 * np.sign(drift[0, :2])  # one piece 1 cm inside the wall it drifts towards
+    start = s["pos"][slots].copy()
+    wraps = 0
+    for t in range(1, 501):  # 10 s: 0.5 m of drift
+        before = env.unwrapped.state["pos"][slots, :2].copy()
         env.step(np.zeros(7, np.float32))
         p = env.unwrapped.state["pos"][slots]
         expect = (start[:, :2] + drift[:, :2] * t * 0.02 + a) % (2 * a) - a
         np.testing.assert_allclose(p[:, :2], expect, atol=1e-9)
         assert np.all(np.abs(p[:, :2]) <= a)
-    assert env.unwrapped.state["debris"][slots].all()
+        jumped = (np.abs(p[:, :2] - before) > a).any(axis=1)  # came back in at the far side
+        wraps += jumped.sum()
+        # a piece that wrapped round is a new detection: no optical flow joins the two sides
+        assert not env.unwrapped.state["flow"][slots][jumped].any()
+    assert wraps >= 1 and env.unwrapped.state["debris"][slots].all()
 
 
 def test_the_eyes_see_the_debris_as_insects_and_the_state_observation_does_not():
@@ -59,7 +67,7 @@ def test_the_eyes_see_the_debris_as_insects_and_the_state_observation_does_not()
     assert cfg.world.max_insects == 8
 
 
-def test_the_tongue_takes_a_piece_for_nothing_and_the_strike_is_a_miss():
+def test_the_tongue_takes_a_piece_for_nothing():
     env = gym.make(ID)
     env.reset(seed=2)
     s = env.unwrapped.state
@@ -85,6 +93,15 @@ def test_the_episode_ends_when_the_insects_are_gone_whatever_debris_is_left():
 def test_the_ceilings_see_only_insects():
     """The debris is drawn after everything else: the insects are severity 0's, and so are the reachability
     bound's episodes and the oracle's catches (it hunts the true insects, ignoring the lookalikes)."""
+    from agents import OracleAgent
+
+    caught = []
+    for severity in (1.0, 0.0):
+        env = HuntingVectorEnv(4, scenario="debris", severity=severity, max_episode_steps=400)
+        obs, _ = env.reset(seed=10000)
+        caught.append(first_episode_captures(env, OracleAgent.from_env(env), obs, 400))
+    assert caught[0].sum() > 0
+    np.testing.assert_array_equal(caught[0], caught[1])
     a = HuntingVectorEnv(6, scenario="debris", severity=1.0)
     b = HuntingVectorEnv(6, scenario="debris", severity=0.0)
     a.reset(seed=10000)
@@ -96,16 +113,31 @@ def test_the_ceilings_see_only_insects():
 
 
 def test_the_height_screen_leaves_the_specks_on_the_water_alone():
-    env = gym.make_vec(ID, num_envs=2, vectorization_mode="vector_entry_point")
-    agent = VisualServoAgent.from_env(env, screen="height", triangulation="exact")
-    obs, _ = env.reset(seed=5)
-    for _ in range(10):
-        obs, *_ = env.step(agent.predict(obs)[0])
-    x, active = agent.estimate(), agent.tracker.active
-    low = active & (x[..., 2] < agent.gains.screen_height)
-    high = active & ~low
-    assert low.any() and high.any()
-    assert not (agent._huntable() & low).any() and (agent._huntable() == high).all()
+    """A speck 5 cm from the body and an insect 20 cm away (no pixel noise): the report's servo goes for the
+    nearer speck, the screened one for the insect; the screen is the servo exactly where nothing is low."""
+    targets = {}
+    for screen in ("all", "height"):
+        env = gym.make_vec(ID, num_envs=1, vectorization_mode="vector_entry_point", pixel_noise=0.0,
+                           quantize=False)
+        env.reset(seed=0)
+        S = env._batch.S
+        bx, by = S["q"][0, 1], S["q"][0, 2]
+        S["alive"][0], S["debris"][0] = 0, 0
+        S["alive"][0, 0], S["debris"][0, 5] = 1, 1
+        S["pos"][0, 0], S["pos"][0, 5] = (bx + 0.2, by, 0.06), (bx + 0.05, by, 0.002)
+        S["vel"][0] = 0.0
+        obs, *_ = env.step(np.zeros((1, 7), np.float32))  # the eyes see the scene as set
+        agent = VisualServoAgent.from_env(env, screen=screen, triangulation="exact")
+        for _ in range(15):
+            obs, *_ = env.step(agent.predict(obs)[0])
+        est = agent.estimate()[0, agent.target[0], :3]
+        targets[screen] = int(np.argmin(np.linalg.norm(S["pos"][0, [0, 5]] - est, axis=1)))
+        assert np.linalg.norm(S["pos"][0, [0, 5][targets[screen]]] - est) < 0.02  # its track is on the object
+    assert targets == {"all": 1, "height": 0}
+    x = agent.estimate()
+    all_servo = VisualServoAgent.from_env(env)
+    all_servo.tracker = agent.tracker
+    assert (all_servo._huntable(x) == agent.tracker.active).all()  # screen "all": every live track
     (spec,) = parse_agents("servo:height+imm+exact")
     assert spec.name == "servo:imm+exact+height" and spec.options["screen"] == "height"
     with pytest.raises(ValueError, match="screen"):
@@ -114,7 +146,7 @@ def test_the_height_screen_leaves_the_specks_on_the_water_alone():
 
 @pytest.mark.parametrize(("kwargs", "name"), [
     ({"n_debris": 4}, "n_debris"), ({"n_debris": 1.5}, "n_debris"), ({"n_debris": -1}, "n_debris"),
-    ({"debris_height": 0.05}, "debris_height"), ({"debris_drift": -0.1}, "debris_drift")])
+    ({"n_debris": 3, "debris_height": 0.05}, "debris_height"), ({"debris_drift": -0.1}, "debris_drift")])
 def test_bad_debris_parameters_are_named(kwargs, name):
     with pytest.raises(ValueError, match=f"WorldParams.{name}"):
         WorldParams(n_insects=(2, 5), **kwargs)
@@ -129,3 +161,18 @@ def test_the_rendered_scene_draws_the_specks():
         env.step(np.zeros(7, np.float32))
         frames[len(kwargs)] = (env.render() == colour).all(axis=-1).sum()
     assert frames[0] > 5 and frames[1] == 0
+
+
+def test_the_rows_count_the_specks_taken_and_late_eyes_see_them_too():
+    from pipeline.evaluation import evaluate_agent
+
+    (servo,) = parse_agents("servo")
+    row = evaluate_agent(servo, ID, 4, 0)
+    assert row["mean_debris_taken"] >= 0.0 and "mean_debris_taken" in evaluate_agent(servo, "AmphibianHuntEasy-v1",
+                                                                                       2, 0)
+    late = gym.make(ID, latency=0.06)
+    late.reset(seed=1)
+    assert late.unwrapped.state["vis"][5:].all()  # the latency ring holds the specks as the eyes see them
+    with pytest.raises(ValueError, match="n_debris needs a flat surface"):
+        gym.make(ID, wave_slope=0.1)
+    WorldParams(insect_height=(0.001, 0.05))  # without debris its height is inert: no error

@@ -535,7 +535,7 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     if P.flight.evasive:  # the insects that saw the tip loom (s.tip: still the step's start)
         evade_one(pos, vel, alive, s.alarm, s.flee, s.tip, tip, noise[:, PIXEL_NOISE:], P.flight)
     if P.n_debris > 0:  # the debris the tongue left drifts on
-        drift_debris(pos, vel, debris, P.arena_half_width, dt)
+        drift_debris(pos, vel, debris, P.arena_half_width, dt, s.vis)
         s.debris_taken += n_taken
     if n_caught > 0 and s.captures == 0:
         s.first_capture_t = s.t + 1

@@ -65,7 +65,7 @@ class HuntingEnv(gym.Env):
     work (J), and -``w_miss`` per strike (tongue out past ``strike_threshold`` and back) that caught nothing.
     ``"sparse"``: captures only. Each term is in ``info``, with captures, insects_spawned, insects_left,
     is_success, energy (J), value_caught, value_spawned (the insects' values: their counts without prey
-    kinds) and exhausted (the stamina, ``fatigue``, spent).
+    kinds), exhausted (the stamina, ``fatigue``, spent) and debris_taken (floating specks the tongue took).
 
     ## Starting State
     Body at a uniform position over the arena, uniform depth in the band, jaw and tongue in and pointing

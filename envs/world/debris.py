@@ -43,12 +43,17 @@ def debris_slots(world: WorldParams) -> slice:
 
 
 @numba.njit(cache=True)
-def drift_debris(pos, vel, debris, half_width, dt):
+def drift_debris(pos, vel, debris, half_width, dt, vis):
     """One step of the debris (debris (K,) flags the slots): pos += vel dt, wrapped into the arena's
-    periodic patch |x|, |y| <= half_width."""
+    periodic patch |x|, |y| <= half_width. A piece that wraps round is another speck to the eyes: its slot's
+    last detection vis (K,) is cleared, so the next frame's optical flow does not join the two sides."""
     width = 2.0 * half_width
     for k in range(pos.shape[0]):
         if not debris[k]:
             continue
         for i in range(2):
-            pos[k, i] = (pos[k, i] + vel[k, i] * dt + half_width) % width - half_width
+            x = pos[k, i] + vel[k, i] * dt
+            wrapped = (x + half_width) % width - half_width
+            if wrapped != x:
+                vis[k] = 0
+            pos[k, i] = wrapped

@@ -303,10 +303,14 @@ class WorldParams:
         _check(n, "n_debris", _is_int(self.n_debris) and 0 <= self.n_debris <= free, self.n_debris,
                f"must be an integer in [0, {free}] (the insect slots past n_insects' maximum {self.n_insects[1]}, "
                f"of max_insects = {self.max_insects}, hold the debris)")
-        _check(n, "debris_height", 0 < self.debris_height < self.insect_height[0], self.debris_height,
-               f"must be in (0, {self.insect_height[0]:g}) m (on the water, below the insects' height band)")
         _check(n, "debris_drift", 0 <= self.debris_drift <= 1.0, self.debris_drift,
                "must be in [0, 1] m/s (a surface drift: a few % of the wind speed)")
+        if self.debris:  # (inert without debris, whatever the insects' heights)
+            _check(n, "debris_height", 0 < self.debris_height < self.insect_height[0], self.debris_height,
+                   f"must be in (0, {self.insect_height[0]:g}) m (on the water, below the insects' height band)")
+            _check(n, "n_debris", not self.waves, self.n_debris,
+                   f"needs a flat surface: the specks lie at a fixed debris_height and would not ride a wavy one "
+                   f"(wave_slope = {self.wave_slope:g})")
         if self.canopy:  # (inert under an open sky, whatever the insects' heights)
             _check(n, "canopy_height", self.insect_height[1] < self.canopy_height <= MAX_CANOPY_HEIGHT,
                    self.canopy_height, f"must be above the insects' height band ({self.insect_height[1]:g} m) and "
