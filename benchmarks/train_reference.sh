@@ -1,17 +1,17 @@
 #!/usr/bin/env bash
-# Reproduce the committed reference policies (models/) and their evaluation (docs/benchmark.md).
-# PPO on the three v1 tiers, about 35 minutes on 2 cores; SAC on the three tiers at the step budgets its
-# 30-minute runs reached (docs/benchmark.md, "SAC"), about 90 minutes. Usage: bash benchmarks/train_reference.sh
+# Reproduce the committed SAC reference policies (models/sac-*) and the evaluation of every committed model
+# (docs/benchmark.md): SAC on the three tiers at the step budgets its 30-minute runs reached (docs/benchmark.md,
+# "SAC"), about 90 minutes on 2 cores. PPO's references are the benchmark grids' median seeds, exported by
+# `evaluate.py --benchmark ... --export-models models` (docs/benchmark.md). Usage: bash benchmarks/train_reference.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
 declare -A TIER=([AmphibianHuntEasy-v1]=easy [AmphibianHunt-v1]=standard [AmphibianHuntHard-v1]=hard)
-declare -A PPO_STEPS=([AmphibianHuntEasy-v1]=1500000 [AmphibianHunt-v1]=3000000 [AmphibianHuntHard-v1]=3000000)
 declare -A SAC_STEPS=([AmphibianHuntEasy-v1]=350000 [AmphibianHunt-v1]=400000 [AmphibianHuntHard-v1]=350000)
-for algo in ppo sac; do
+for algo in sac; do
   for env in AmphibianHuntEasy-v1 AmphibianHunt-v1 AmphibianHuntHard-v1; do
     run=runs/ref-$algo-$env
-    if [ $algo = ppo ]; then steps=${PPO_STEPS[$env]}; else steps=${SAC_STEPS[$env]}; fi
+    steps=${SAC_STEPS[$env]}
     [ -f $run/model.zip ] || $PY train.py --algo $algo --env $env --timesteps "$steps" --run-dir $run --seed 0 --no-progress
     name=models/$algo-${TIER[$env]}
     mkdir -p models

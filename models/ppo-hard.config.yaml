@@ -1,13 +1,15 @@
 algo: ppo
 env: AmphibianHuntHard-v1
-seed: 0
+seed: 2
 timesteps: 3000000
-config_file: configs/ppo.yaml
+config_file: /work/main/configs/ppo.yaml
 hyperparams:
   n_envs: 32
   n_timesteps: 3000000
   policy: MlpPolicy
-  normalize: true
+  normalize:
+    norm_obs: true
+    norm_reward: false
   learning_rate: 0.0003
   n_steps: 128
   batch_size: 1024
@@ -24,8 +26,10 @@ hyperparams:
       vf:
       - 256
       - 256
-    activation_fn: tanh
     log_std_init: -0.5
-checkpoint_every: 50000
-eval_every: 50000
+checkpoint_every: 250000
+eval_every: 500000
 eval_episodes: 32
+sweep:
+  name: benchmark-ppo
+  configuration: ppo

@@ -1,8 +1,8 @@
 algo: ppo
 env: AmphibianHunt-v1
-seed: 0
-timesteps: 3000000
-config_file: configs/ppo.yaml
+seed: 4
+timesteps: 1000000
+config_file: /work/main/configs/ppo.yaml
 hyperparams:
   n_envs: 64
   n_timesteps: 600000
@@ -27,9 +27,9 @@ hyperparams:
       - 256
       - 256
     log_std_init: -0.5
-checkpoint_every: 50000
-eval_every: 50000
+checkpoint_every: 250000
+eval_every: 250000
 eval_episodes: 32
-threads:
-  torch: 1
-  numba: 2
+sweep:
+  name: benchmark-ppo-base
+  configuration: ppo

@@ -12,7 +12,7 @@ from envs.world import WorldParams
 from pipeline.evaluation import AgentSpec, evaluate_agent
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
-NAMES = [f"{a}-{t}" for a in ("ppo", "sac") for t in ("easy", "standard", "hard")]  # trained on v1
+NAMES = [f"{a}-{t}" for a in ("ppo", "sac") for t in ("easy", "standard", "hard")] + ["ppo-leaves"]  # trained on v1
 
 
 @pytest.mark.parametrize("name", NAMES)
