@@ -157,7 +157,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="robustness curves from each configuration's first N runs by seed (default: all)")
     ap.add_argument("--eval-cache", default=None, metavar="DIR",
                     help="with --benchmark: reuse the evaluations stored here and store the new ones (default "
-                         "runs/eval_cache; keyed by the agent's files or code, the env id and kwargs, the episodes)")
+                         "runs/eval_cache; keyed by the agent's files, the code of envs/, agents/ and the "
+                         "evaluation, the package versions, the env id and kwargs, the episodes)")
     ap.add_argument("--no-eval-cache", action="store_true", help="with --benchmark: evaluate everything anew")
     ap.add_argument("--export-models", default=None, metavar="DIR",
                     help="with --benchmark: copy each configuration's median-seed run per tier into DIR (models/) "
@@ -179,12 +180,17 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError(f"--out {args.out} is a file, not a folder")
         given = {"--robustness": args.robustness is not None, "--export-models": args.export_models is not None,
                  "--robustness-episodes": args.robustness_episodes is not None,
-                 "--robustness-runs": args.robustness_runs is not None, "--verify-seed": args.verify_seed is not None}
+                 "--robustness-runs": args.robustness_runs is not None, "--verify-seed": args.verify_seed is not None,
+                 "--eval-cache": args.eval_cache is not None, "--no-eval-cache": args.no_eval_cache}
         if args.benchmark is None and any(given.values()):
             raise ConfigError(f"{next(k for k, v in given.items() if v)} only applies with --benchmark")
         for flag in ("--robustness-episodes", "--robustness-runs"):
             if given[flag] and not given["--robustness"]:
                 raise ConfigError(f"{flag} only applies with --robustness")
+        if args.eval_cache is not None and args.no_eval_cache:
+            raise ConfigError("--eval-cache and --no-eval-cache exclude each other")
+        if args.eval_cache is not None and Path(args.eval_cache).exists() and not Path(args.eval_cache).is_dir():
+            raise ConfigError(f"--eval-cache {args.eval_cache} is a file, not a folder")
         if args.verify_seed is not None and args.export_models is None:
             raise ConfigError("--verify-seed only applies with --export-models")
         if args.verify_seed is not None and not 0 <= args.verify_seed <= 2**32 - 1 - (args.episodes or 200):
@@ -195,7 +201,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.benchmark is not None:
             if args.sweep is not None or args.video or args.env_kwargs or args.agents is not None or args.env:
                 raise ConfigError("--benchmark takes only --episodes, --seed, --out, --robustness, "
-                                  "--robustness-episodes, --robustness-runs, --export-models and --verify-seed")
+                                  "--robustness-episodes, --robustness-runs, --export-models, --verify-seed, "
+                                  "--eval-cache and --no-eval-cache")
             return evaluate_benchmark_cli(args)
         if args.sweep is not None:
             if args.video or args.env_kwargs:

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Reproduce the committed SAC reference policies (models/sac-*) and the evaluation of every committed model
-# (docs/benchmark.md): SAC on the three tiers at the step budgets its 30-minute runs reached (docs/benchmark.md,
+# Reproduce the committed SAC reference policies (models/sac-*) and the evaluation of the base tiers' committed
+# models (docs/benchmark.md, "Results on v1"): SAC on the three tiers at the step budgets its 30-minute runs reached (docs/benchmark.md,
 # "SAC"), about 90 minutes on 2 cores. PPO's references are the benchmark grids' median seeds, exported by
 # `evaluate.py --benchmark ... --export-models models` (docs/benchmark.md). Usage: bash benchmarks/train_reference.sh
 set -euo pipefail

@@ -2,15 +2,19 @@
 
 `evaluate.py --benchmark` evaluates every finished run, the references and (``--robustness``) every point
 of the robustness curves: hours once the grids are full, nearly all of it the same as last time. An
-evaluation is deterministic given what it plays (the agent, the env id, its keywords, the episodes and
-their seed), so its row is stored under a key of exactly that:
+evaluation is deterministic given what it plays and the code that plays and scores it, so its row is stored
+under a key of all of that:
 
 * the agent: its kind, name and options; a model by the sha256 of its files (the zip, its VecNormalize
-  statistics and its run config: `agents.policy.PolicyAgent.load` reads these three); a built-in agent (the
-  servo's variants, the oracle, random) by the sha256 of its code and gains (``agents/*.py``,
-  ``configs/servo.yaml``, ``configs/oracle.yaml``), so an edited controller evaluates anew;
-* the env id (versioned: a change that alters a tier's results bumps it, the project's rule, and so misses
-  the cache), the env keywords, the episode count and the first seed.
+  statistics and its run config: `agents.policy.PolicyAgent.load` reads these three);
+* the code: the sha256 of every source file of ``envs/`` and ``agents/``, of the evaluation and its
+  statistics (``pipeline/evaluation.py``, ``pipeline/stats.py``) and of the agents' gain files
+  (``configs/servo.yaml``, ``configs/oracle.yaml``), and the versions of numpy, numba, torch,
+  stable-baselines3 and gymnasium, and `ROW_VERSION` (the row's fields). Any edit there evaluates anew:
+  the cache saves the work between regenerations of unchanged code (as a grid fills), never at the price of
+  a stale row;
+* the env id and its effective keywords (the model's own merged with the evaluation's, a ladder tier's default
+  severity filled in, numbers as floats: the same world gives one key), the episode count and the first seed.
 
 One JSON file per row, named by the key's sha256, under the cache dir (``runs/eval_cache`` by default,
 outside git). ``--no-eval-cache`` evaluates everything anew.
@@ -20,17 +24,30 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 from agents.policy import PolicyAgent
+from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER
 
 from .evaluation import AgentSpec, evaluate_agent
+from .hyperparams import TIER_OF
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_DIR = ROOT / "runs" / "eval_cache"
-BUILT_IN_SOURCES = (*sorted((ROOT / "agents").glob("*.py")), ROOT / "configs" / "servo.yaml",
-                    ROOT / "configs" / "oracle.yaml")
+ROW_VERSION = 1  # bump when evaluate_agent's row gains or changes a field
+PACKAGES = ("numpy", "numba", "torch", "stable_baselines3", "gymnasium")
+
+
+def code_sources() -> list[Path]:
+    """Every file whose content an evaluation's row depends on (module doc)."""
+    return [*sorted((ROOT / "envs").rglob("*.py")), *sorted((ROOT / "agents").glob("*.py")),
+            ROOT / "pipeline" / "evaluation.py", ROOT / "pipeline" / "stats.py",
+            ROOT / "configs" / "servo.yaml", ROOT / "configs" / "oracle.yaml"]
+
+
 _digests: dict[tuple[str, float, int], str] = {}
 
 
@@ -46,21 +63,45 @@ def _file_digest(path: Path) -> str:
 
 
 def agent_identity(spec: AgentSpec) -> dict[str, Any]:
-    """What an agent's actions depend on: its model's files, or a built-in agent's code and gains."""
-    ident: dict[str, Any] = {"kind": spec.kind, "options": spec.options, "env_kwargs": spec.env_kwargs}
+    """What an agent's actions depend on beyond the code: its model's files (a built-in agent: its name)."""
+    ident: dict[str, Any] = {"kind": spec.kind, "options": spec.options}
     if spec.path is not None:
         files = [Path(spec.path), PolicyAgent.beside(Path(spec.path), "vecnormalize.pkl"),
                  PolicyAgent.beside(Path(spec.path), "config.yaml")]
         ident["files"] = [_file_digest(f) for f in files]
     else:
         ident["name"] = spec.name
-        ident["code"] = [_file_digest(f) for f in BUILT_IN_SOURCES]
     return ident
 
 
+def code_identity() -> dict[str, Any]:
+    """The code and packages an evaluation runs on (module doc)."""
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name.replace("_", "-"))
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    files = hashlib.sha256()
+    for f in code_sources():
+        name = f.relative_to(ROOT) if f.is_relative_to(ROOT) else f  # (a clone elsewhere keeps its keys)
+        files.update(f"{name}:{_file_digest(f)}\n".encode())
+    return {"row_version": ROW_VERSION, "packages": versions, "files": files.hexdigest()}
+
+
+def effective_kwargs(spec: AgentSpec, env_id: str, env_kwargs: dict[str, Any] | None) -> dict[str, Any]:
+    """The env keywords an evaluation plays with (evaluate_agent's merge), a ladder tier's default severity
+    filled in and numbers as floats, so that one world has one key."""
+    kwargs = {**spec.env_kwargs, **(env_kwargs or {})}
+    if TIER_OF.get(env_id) in LADDER:
+        kwargs.setdefault("severity", DEFAULT_SEVERITY)
+    return {k: float(v) if isinstance(v, int | float) and not isinstance(v, bool) else v for k, v in kwargs.items()}
+
+
 def cache_key(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_kwargs: dict[str, Any] | None) -> str:
-    text = json.dumps({"agent": agent_identity(spec), "env": env_id, "episodes": int(episodes), "seed": int(seed),
-                       "env_kwargs": env_kwargs or {}}, sort_keys=True, default=str)
+    text = json.dumps({"agent": agent_identity(spec), "code": code_identity(), "env": env_id,
+                       "episodes": int(episodes), "seed": int(seed),
+                       "env_kwargs": effective_kwargs(spec, env_id, env_kwargs)}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -74,13 +115,13 @@ def evaluate_cached(spec: AgentSpec, env_id: str, episodes: int, seed: int,
     if path.is_file():
         try:
             row = json.loads(path.read_text())
-        except json.JSONDecodeError:  # a row cut short (the process killed while writing): evaluate again
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError):  # unreadable or cut short: evaluate again
             row = None
-        if isinstance(row, dict):
+        if isinstance(row, dict) and row.get("env") == env_id and row.get("episodes") == episodes:
             return {**row, "agent": spec.name, "model": None if spec.path is None else str(spec.path)}
     row = evaluate_agent(spec, env_id, episodes, seed, env_kwargs)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp")  # one per writer: two processes never share it
     tmp.write_text(json.dumps(row))
     tmp.replace(path)  # whole or not at all
     return row

@@ -92,6 +92,11 @@ def test_bad_benchmark_flags_are_one_line_errors_before_any_work(tmp_path, capsy
                           "--verify-seed must be in"),
                          (["--benchmark", str(tmp_path), "--export-models", str(tmp_path / "file")],
                           "is a file, not a folder"),
+                         (["--no-eval-cache"], "--no-eval-cache only applies with --benchmark"),
+                         (["--benchmark", str(tmp_path), "--eval-cache", "c", "--no-eval-cache"],
+                          "--eval-cache and --no-eval-cache exclude each other"),
+                         (["--benchmark", str(tmp_path), "--eval-cache", str(tmp_path / "file")],
+                          "--eval-cache " + str(tmp_path / "file") + " is a file, not a folder"),
                          (["--env-kwargs", "severity_levels=[0,1]", "--env", "AmphibianHuntLeaves-v1"],
                           "severity_levels is a training distribution")):
         assert evaluate.main(argv) == 2

@@ -46,13 +46,32 @@ def test_a_models_key_follows_its_files_and_a_built_in_agents_its_code(tmp_path,
     key = ec.cache_key(spec, "AmphibianHuntEasy-v1", 2, 10000, None)
     (tmp_path / "vecnormalize.pkl").write_bytes(b"stats")  # its normalization statistics appear beside it
     assert ec.cache_key(spec, "AmphibianHuntEasy-v1", 2, 10000, None) != key
+    assert set(ec.code_sources()) >= {ec.ROOT / "envs" / "hunt" / "core.py", ec.ROOT / "agents" / "servo.py",
+                                      ec.ROOT / "pipeline" / "evaluation.py", ec.ROOT / "configs" / "servo.yaml"}
     gains = tmp_path / "servo.yaml"
     gains.write_text("a: 1\n")
-    monkeypatch.setattr(ec, "BUILT_IN_SOURCES", (gains,))
+    monkeypatch.setattr(ec, "code_sources", lambda: [gains])
     (servo,) = parse_agents("servo")
     before = ec.cache_key(servo, "AmphibianHuntEasy-v1", 2, 10000, None)
-    gains.write_text("a: 22\n")  # an edited gain: the servo plays otherwise
+    gains.write_text("a: 22\n")  # an edited gain (or any edited source): everything plays anew
     assert ec.cache_key(servo, "AmphibianHuntEasy-v1", 2, 10000, None) != before
+    assert ec.cache_key(spec, "AmphibianHuntEasy-v1", 2, 10000, None) != key
+    monkeypatch.setattr(ec, "ROW_VERSION", ec.ROW_VERSION + 1)
+    assert ec.cache_key(servo, "AmphibianHuntEasy-v1", 2, 10000, None) != before
+
+
+def test_one_world_has_one_key():
+    """A ladder tier's default severity, an int or a float, and a model's own keywords merged with the
+    evaluation's give the same key; another severity or observation does not."""
+    (servo,) = parse_agents("servo")
+    leaves = "AmphibianHuntLeaves-v1"
+    same = {ec.cache_key(servo, leaves, 2, 10000, kw) for kw in (None, {"severity": 1}, {"severity": 1.0})}
+    assert len(same) == 1
+    assert ec.cache_key(servo, leaves, 2, 10000, {"severity": 0.5}) not in same
+    model = AgentSpec("ppo:m", "ppo", ec.ROOT / "models" / "ppo-hard.zip", {"obs_mode": "features"})
+    bare = AgentSpec("ppo:m", "ppo", ec.ROOT / "models" / "ppo-hard.zip")
+    assert ec.cache_key(model, leaves, 2, 10000, None) == ec.cache_key(bare, leaves, 2, 10000, {"obs_mode": "features"})
+    assert ec.cache_key(model, leaves, 2, 10000, {"obs_mode": "state"}) != ec.cache_key(model, leaves, 2, 10000, None)
 
 
 def test_a_row_cut_short_is_evaluated_again(tmp_path):

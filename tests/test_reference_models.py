@@ -18,7 +18,8 @@ NAMES = [f"{a}-{t}" for a in ("ppo", "sac") for t in ("easy", "standard", "hard"
 @pytest.mark.parametrize("name", NAMES)
 def test_reference_model_is_committed_with_its_config_and_statistics(name):
     path = MODELS / f"{name}.zip"
-    assert path.is_file(), f"{path} missing: run benchmarks/train_reference.sh"
+    assert path.is_file(), (f"{path} missing: SAC's from benchmarks/train_reference.sh, PPO's from evaluate.py "
+                            f"--benchmark ... --export-models models (docs/benchmark.md)")
     cfg = yaml.safe_load((MODELS / f"{name}.config.yaml").read_text())
     assert cfg["algo"] == name.split("-")[0]
     agent = PolicyAgent.load(path)
