@@ -143,3 +143,14 @@ def test_the_benchmark_grids_cover_every_tier_with_the_issues_seed_counts():
     assert set(seeds["measurements"]) == {ids[t] for t in LADDER}
     hard_based = {ids[t] for t in LADDER if SCENARIOS[t]["base"] == "hard"}
     assert set(seeds["robust"]) == hard_based and all(n >= 3 for n in seeds["robust"].values())
+
+
+def test_the_report_names_the_robustness_flags_that_made_it():
+    from pipeline.benchmark import _robustness_flags
+
+    assert _robustness_flags({"robustness": []}) == ""
+    curves = [{"severities": [0.0, 0.5, 1.0]}]
+    assert _robustness_flags({"robustness": curves, "robustness_episodes": 100, "robustness_runs": 3}) == \
+        " --robustness 0,0.5,1 --robustness-runs 3"
+    assert _robustness_flags({"robustness": curves, "robustness_episodes": 50, "robustness_runs": None}) == \
+        " --robustness 0,0.5,1 --robustness-episodes 50"
