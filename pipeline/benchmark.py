@@ -123,7 +123,7 @@ def _reference_row(name: str, env_id: str, episodes: int, seed: int, world: dict
             "value_rate": row["value_rate"], "normalized_value_rate": row["normalized_value_rate"],
             "score_value": score, "normalized_score": norm, "reachability_bound": row["reachability_bound"],
             "mean_time_to_first_capture_s": row["mean_time_to_first_capture_s"], "mean_energy_j": row["mean_energy"],
-            "mean_debris_taken": row.get("mean_debris_taken", 0.0), "env_steps": None, "wall_clock_s": None}
+            "mean_debris_taken": row["mean_debris_taken"], "env_steps": None, "wall_clock_s": None}
 
 
 def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None,
@@ -155,7 +155,7 @@ def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None,
                      "normalized_capture_rate": row["normalized_capture_rate"], "value_rate": row["value_rate"],
                      "normalized_value_rate": row["normalized_value_rate"],
                      "mean_time_to_first_capture_s": row["mean_time_to_first_capture_s"],
-                     "mean_energy_j": row["mean_energy"], "mean_debris_taken": row.get("mean_debris_taken", 0.0),
+                     "mean_energy_j": row["mean_energy"], "mean_debris_taken": row["mean_debris_taken"],
                      "env_steps": int(t["timesteps"]),
                      "wall_clock_s": round(wall_clock_s(run_dir), 1)})
     return runs
@@ -186,7 +186,7 @@ def _learned_row(label: str, runs: list[dict[str, Any]], classical: dict[str, An
            "probability_of_improvement": None, "probability_of_improvement_ci95": None,
            "mean_time_to_first_capture_s": _mean([r["mean_time_to_first_capture_s"] for r in runs]),
            "mean_energy_j": float(np.mean([r["mean_energy_j"] for r in runs])),
-           "mean_debris_taken": float(np.mean([r.get("mean_debris_taken", 0.0) for r in runs])),
+           "mean_debris_taken": float(np.mean([r["mean_debris_taken"] for r in runs])),
            "env_steps": int(np.mean([r["env_steps"] for r in runs])),
            "wall_clock_s": round(float(np.mean([r["wall_clock_s"] for r in runs])), 1)}
     if all(n is not None for n in norm):

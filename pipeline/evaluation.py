@@ -309,7 +309,7 @@ def headline_table(rows: list[dict[str, Any]]) -> str:
             lines.append(f"| {r['agent']} | {r['env']} | {r['value_rate']:.3f} | [{lo:.3f}, {hi:.3f}] | "
                          f"{_f3(r['value_bound'])} | {_f3(r['normalized_value_rate'])} | "
                          f"{_ci3(r['normalized_value_rate_ci95'])} | {r['mean_value_caught']:.2f} |")
-    lures = [r for r in rows if r.get("mean_debris_taken", 0.0) > 0]
+    lures = [r for r in rows if r["mean_debris_taken"] > 0]
     if lures:  # the debris tier: floating specks the tongue took for nothing
         lines += ["", "| agent | env | specks taken per episode |", "| --- | --- | --- |"]
         lines += [f"| {r['agent']} | {r['env']} | {r['mean_debris_taken']:.2f} |" for r in lures]
