@@ -2,7 +2,7 @@ algo: ppo
 env: AmphibianHuntLeaves-v1
 seed: 4
 timesteps: 3000000
-config_file: /work/main/configs/ppo.yaml
+config_file: configs/ppo.yaml
 hyperparams:
   n_envs: 32
   n_timesteps: 3000000

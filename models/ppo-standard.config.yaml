@@ -2,7 +2,7 @@ algo: ppo
 env: AmphibianHunt-v1
 seed: 4
 timesteps: 1000000
-config_file: /work/main/configs/ppo.yaml
+config_file: configs/ppo.yaml
 hyperparams:
   n_envs: 64
   n_timesteps: 600000

@@ -561,6 +561,25 @@ def median_run(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return order[(len(order) - 1) // 2]
 
 
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+
+def _export_config(src: Path, dst: Path) -> None:
+    """Copy a run's config.yaml beside its exported model, its hyperparameter file's path made relative to the
+    repository (a trial records the absolute path its workers read; a committed model must not name this
+    machine's folders). Anything else is copied as it stands."""
+    import yaml
+
+    text = src.read_text()
+    cfg = yaml.safe_load(text)
+    if isinstance(cfg, dict) and isinstance(cfg.get("config_file"), str) and Path(cfg["config_file"]).is_absolute():
+        path = Path(cfg["config_file"]).resolve()
+        if path.is_relative_to(REPO_ROOT):
+            cfg["config_file"] = path.relative_to(REPO_ROOT).as_posix()
+            text = yaml.safe_dump(cfg, sort_keys=False)
+    dst.write_text(text)
+
+
 def export_reference_models(results: dict[str, Any], models_dir: Path) -> list[Path]:
     """Copy each learned row's median-seed run into ``models_dir`` as ``<configuration>-<tier>.zip`` (its
     label's, with ``-severity<s>`` off a ladder tier's default) with its VecNormalize statistics, config and
@@ -592,9 +611,10 @@ def export_reference_models(results: dict[str, Any], models_dir: Path) -> list[P
             old.unlink(missing_ok=True)
         shutil.rmtree(models_dir / f"{name}.tb", ignore_errors=True)
         shutil.copyfile(src, dst)
-        for extra, suffix in (("vecnormalize.pkl", ".vecnormalize.pkl"), ("config.yaml", ".config.yaml")):
-            if (src.parent / extra).is_file():
-                shutil.copyfile(src.parent / extra, models_dir / f"{name}{suffix}")
+        if (src.parent / "vecnormalize.pkl").is_file():
+            shutil.copyfile(src.parent / "vecnormalize.pkl", models_dir / f"{name}.vecnormalize.pkl")
+        if (src.parent / "config.yaml").is_file():
+            _export_config(src.parent / "config.yaml", models_dir / f"{name}.config.yaml")
         if (src.parent / "tb").is_dir():
             shutil.copytree(src.parent / "tb", models_dir / f"{name}.tb")
         row.update(reference_model=str(dst), reference_seed=pick["seed"], reference_score=pick["score_value"],

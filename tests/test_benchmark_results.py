@@ -81,6 +81,25 @@ def test_an_export_replaces_a_model_whole_and_refuses_two_rows_of_one_name(tmp_p
         export_reference_models(_results([r, twin]), models)
 
 
+def test_an_exported_config_names_its_hyperparameter_file_relative_to_the_repository(tmp_path):
+    import yaml
+
+    from pipeline.benchmark import REPO_ROOT, export_reference_models
+
+    run = _fake_run(tmp_path, "a")
+    cfg = {"algo": "ppo", "config_file": str(REPO_ROOT / "configs" / "ppo.yaml"), "hyperparams": {"n_envs": 32}}
+    (run / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    r = {"env": "AmphibianHuntEasy-v1", "configuration": "ppo", "sweep": "s", "world_kwargs": {}, "seed": 0,
+         "score_value": 0.5, "score_ci95": [0.4, 0.6], "model": str(run / "model.zip")}
+    export_reference_models(_results([r]), tmp_path / "models")
+    exported = yaml.safe_load((tmp_path / "models" / "ppo-easy.config.yaml").read_text())
+    assert exported == {**cfg, "config_file": "configs/ppo.yaml"}
+    outside = {**cfg, "config_file": str(tmp_path / "mine.yaml")}  # not ours to rewrite: kept as it stands
+    (run / "config.yaml").write_text(yaml.safe_dump(outside, sort_keys=False))
+    export_reference_models(_results([r]), tmp_path / "models")
+    assert yaml.safe_load((tmp_path / "models" / "ppo-easy.config.yaml").read_text()) == outside
+
+
 def test_bad_benchmark_flags_are_one_line_errors_before_any_work(tmp_path, capsys):
     import evaluate
 
