@@ -18,63 +18,26 @@ from __future__ import annotations
 import argparse
 import time
 
-import gymnasium as gym
-import numpy as np
-
 import envs  # noqa: F401  (registers the ids)
 from envs.hunt.scenarios import LADDER, SCENARIOS
-from pipeline.evaluation import (
-    BEST_CLASSICAL,
-    TIER_OF,
-    bootstrap_ci,
-    episode_bounds,
-    episode_value_bounds,
-    make_agent,
-    parse_agents,
-)
-from pipeline.stats import capture_rate, normalized_capture_rate_ci
+from pipeline.evaluation import BEST_CLASSICAL, TIER_OF, evaluate_agent, parse_agents
 
 
 def play(agent_name: str, env_id: str, severity: float, episodes: int, seed: int, **overrides) -> dict:
-    steps = gym.spec(env_id).max_episode_steps
-    vec = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point", severity=severity,
-                       **overrides)
-    if agent_name == "classical":  # the tier's strongest classical hunter (chosen on training seeds)
+    """`pipeline.evaluation.evaluate_agent`'s row for one agent at one severity (``classical``: the tier's
+    strongest classical hunter, chosen on training seeds)."""
+    if agent_name == "classical":
         agent_name = BEST_CLASSICAL[TIER_OF[env_id]]
     (spec,) = parse_agents(agent_name)  # servo:ORDER+TRACKER+DELAY+SEARCH+TRIANGULATION, oracle:ORDER
-    agent = make_agent(spec, vec, seed, env_id)
-    obs, _ = vec.reset(seed=seed)
-    try:
-        counts, values = episode_bounds(vec, env_id), episode_value_bounds(vec, env_id)
-    except ValueError as exc:  # outside the bound's model (insects faster than its body): no bound
-        print(f"<!-- no bound: {exc} -->")
-        counts, values = np.full((episodes, 3), np.nan), np.full((episodes, 2), np.nan)
-    bound = counts[:, 1] / np.maximum(counts[:, 0], 1)
-    value_bound = values[:, 1] / np.maximum(values[:, 0], 1e-12)
-    rate, success, first = np.zeros(episodes), np.zeros(episodes, bool), np.full(episodes, np.nan)
-    value_rate, debris = np.zeros(episodes), np.zeros(episodes)
-    done, start = np.zeros(episodes, bool), np.ones(episodes, bool)
-    for _ in range(steps + 1):
-        action, _ = agent.predict(obs, episode_start=start)
-        obs, _, term, trunc, info = vec.step(action)
-        start = term | trunc
-        ended = start & ~done
-        rate[ended] = capture_rate(info["captures"][ended], info["insects_spawned"][ended])
-        success[ended] = info["is_success"][ended]
-        value_rate[ended] = info["value_caught"][ended] / np.maximum(info["value_spawned"][ended], 1e-12)
-        debris[ended] = info["debris_taken"][ended]
-        fc = info["first_capture_step"][ended]
-        first[ended] = np.where(fc >= 0, fc * vec.unwrapped.config.control_dt, np.nan)
-        done |= ended
-        if done.all():
-            break
-    norm = normalized_capture_rate_ci(rate, bound, reps=10_000, seed=seed)
-    vnorm = normalized_capture_rate_ci(value_rate, value_bound, reps=10_000, seed=seed)
-    return {"rate": rate.mean(), "ci": bootstrap_ci(rate, seed), "bound": bound.mean(), "norm": norm,
-            "value_rate": value_rate.mean(), "value_ci": bootstrap_ci(value_rate, seed),
-            "value_bound": value_bound.mean(), "value_norm": vnorm,
-            "success": success.mean(), "debris": debris.mean(), "unreachable": (counts[:, 2] < counts[:, 0]).mean(),
-            "first": float(np.nanmean(first)) if np.isfinite(first).any() else None}
+    return evaluate_agent(spec, env_id, episodes, seed, {"severity": severity, **overrides})
+
+
+def _f(x: float | None, fmt: str = ".3f") -> str:
+    return "n/a" if x is None else format(x, fmt)
+
+
+def _ci(pair: list) -> str:
+    return "n/a" if pair[0] is None else f"[{pair[0]:.3f}, {pair[1]:.3f}]"
 
 
 def main() -> None:
@@ -99,15 +62,15 @@ def main() -> None:
             for name in args.agents.split(","):
                 t = time.perf_counter()
                 r = play(name, env_id, severity, args.episodes, args.seed, **overrides)
-                (lo, hi), (n, n_lo, n_hi) = r["ci"], r["norm"]
-                (vlo, vhi), (vn, vn_lo, vn_hi) = r["value_ci"], r["value_norm"]
                 took = time.perf_counter() - t
                 shown = f"classical: {BEST_CLASSICAL[tier]}" if name == "classical" else name
-                print(f"| {tier} | {severity:g} | {shown} | {r['rate']:.3f} | [{lo:.3f}, {hi:.3f}] | "
-                      f"{r['bound']:.3f} | {n:.3f} | [{n_lo:.3f}, {n_hi:.3f}] | {r['success']:.2f} | "
-                      f"{'-' if r['first'] is None else format(r['first'], '.2f')} | {r['value_rate']:.3f} | "
-                      f"[{vlo:.3f}, {vhi:.3f}] | {r['value_bound']:.3f} | {vn:.3f} | [{vn_lo:.3f}, {vn_hi:.3f}] | "
-                      f"{r['debris']:.2f} | <!-- {took:.0f} s -->", flush=True)
+                print(f"| {tier} | {severity:g} | {shown} | {r['capture_rate']:.3f} | {_ci(r['capture_rate_ci95'])} | "
+                      f"{_f(r['reachability_bound'])} | {_f(r['normalized_capture_rate'])} | "
+                      f"{_ci(r['normalized_capture_rate_ci95'])} | {r['success_rate']:.2f} | "
+                      f"{_f(r['mean_time_to_first_capture_s'], '.2f')} | {r['value_rate']:.3f} | "
+                      f"{_ci(r['value_rate_ci95'])} | {_f(r['value_bound'])} | {_f(r['normalized_value_rate'])} | "
+                      f"{_ci(r['normalized_value_rate_ci95'])} | {r['mean_debris_taken']:.2f} | "
+                      f"<!-- {took:.0f} s -->", flush=True)
 
 
 if __name__ == "__main__":

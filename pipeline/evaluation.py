@@ -161,18 +161,29 @@ def bootstrap_ci(x: np.ndarray, seed: int, n: int = 10_000) -> list[float]:
 _BOUNDS: dict[str, tuple[np.ndarray, np.ndarray]] = {}
 
 
-def has_bound(env: Any) -> bool:
-    """Whether `episode_bounds` can bound this env's episodes: not with evading insects (their paths depend on
-    the agent: `envs.world.ceiling.EVASIVE_REFUSAL`), where a row's bound and normalized rate are None."""
+def bound_refusal(env: Any) -> str | None:
+    """Why `episode_bounds` cannot bound this env's episodes, or None where it can: the bound's own model
+    refuses worlds outside its assumptions (evading insects, whose paths depend on the agent:
+    `envs.world.ceiling.EVASIVE_REFUSAL`; insects that outrun the body; no drag), and a row's bound and
+    normalized rate are then None."""
     config = env.unwrapped.config if hasattr(env, "unwrapped") else env.config
-    return not config.world.evasive
+    try:
+        ReachModel.from_config(config, max_episode_steps=1)  # its refusals do not depend on the horizon
+    except ValueError as exc:
+        return str(exc)
+    return None
+
+
+def has_bound(env: Any) -> bool:
+    """Whether `episode_bounds` can bound this env's episodes (`bound_refusal`)."""
+    return bound_refusal(env) is None
 
 
 def episode_bounds(env: Any, env_id: str) -> np.ndarray:
     """(E, 3) per episode of a freshly reset (native vector) env: insects spawned, the most any agent could
     catch, and those catchable one at a time (`envs.world.ceiling`, over the registered time limit). Cached
-    by the episodes' first states, so every agent of a report shares one computation. A ValueError for
-    evading insects (`has_bound`)."""
+    by the episodes' first states, so every agent of a report shares one computation. A ValueError where
+    the bound's model refuses the world (`bound_refusal`)."""
     return _episode_reach(env, env_id)[0]
 
 
@@ -223,7 +234,7 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
 
         bar = tqdm(total=episodes, desc=f"{spec.name} on {env_id}", unit="ep", leave=False)
     obs, _ = env.reset(seed=seed)
-    counts = episode_bounds(env, env_id) if has_bound(env) else None  # evasion: no sound bound (None)
+    counts = episode_bounds(env, env_id) if has_bound(env) else None  # e.g. evasion: no sound bound
     bound = None if counts is None else counts[:, 1] / np.maximum(counts[:, 0], 1)
     values = episode_value_bounds(env, env_id) if counts is not None else None
     value_bound = None if values is None else values[:, 1] / np.maximum(values[:, 0], 1e-12)

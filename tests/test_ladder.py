@@ -299,3 +299,18 @@ def test_evasive_insects_escape_in_the_env_and_the_bound_is_refused():
     assert has_bound(gym.make_vec("AmphibianHunt-v1", num_envs=2, vectorization_mode="vector_entry_point"))
     with pytest.raises(ValueError, match="evade_speed"):
         HuntConfig.from_kwargs("evasive", evade_speed=5.0)
+
+
+def test_a_world_outside_the_bounds_model_is_evaluated_without_a_bound():
+    """Insects faster than the body (an exploration override): the bound's model refuses the world, so a row
+    has its capture rate and no bound, instead of a ValueError from inside the bound."""
+    from pipeline.evaluation import bound_refusal, evaluate_agent, parse_agents
+
+    fast = {"speed": [0.0, 3.0]}
+    vec = gym.make_vec("AmphibianHunt-v1", num_envs=2, vectorization_mode="vector_entry_point", **fast)
+    assert "faster than the insects' boxes" in bound_refusal(vec)
+    assert bound_refusal(gym.make_vec("AmphibianHunt-v1", num_envs=2, vectorization_mode="vector_entry_point")) is None
+    (servo,) = parse_agents("servo")
+    row = evaluate_agent(servo, "AmphibianHunt-v1", 2, 10000, fast)
+    assert row["reachability_bound"] is None and row["normalized_capture_rate"] is None
+    assert row["normalized_capture_rate_ci95"] == [None, None] and 0.0 <= row["capture_rate"] <= 1.0
