@@ -15,7 +15,7 @@ empty :=
 space := $(empty) $(empty)
 REF_AGENTS := $(subst $(space),,$(foreach m,$(REFS),,$(firstword $(subst -, ,$(notdir $(m))))=$(m)))
 
-.PHONY: run test lint bench regen clean demo sweep
+.PHONY: run test lint bench regen clean demo sweep benchmark
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -37,6 +37,15 @@ sweep: $(STAMP)
 	status=0; $(PY) train.py --sweep configs/sweeps/$(SWEEP).yaml --run-dir runs/sweeps/$(SWEEP) || status=$$?; \
 	if [ $$status -le 1 ]; then $(PY) evaluate.py --sweep runs/sweeps/$(SWEEP) --out reports/sweep-$(SWEEP); fi; \
 	exit $$status
+
+# `make benchmark`: issue 15's grids, each resumable (stopped, the same command finishes it from its
+# checkpoints; a trial that failed after its retries, exit 1, does not stop the rest), then results/ and the reference models in models/ from all of them (days on 2 cores:
+# docs/benchmark.md, "Results across seeds"; the evaluations are cached in runs/eval_cache/)
+BENCH_SWEEPS := benchmark-ppo-base benchmark-ppo benchmark-sac benchmark-pixels benchmark-measurements benchmark-robust
+benchmark: $(STAMP)
+	for s in $(BENCH_SWEEPS); do $(PY) train.py --sweep configs/sweeps/$$s.yaml; st=$$?; [ $$st -le 1 ] || exit $$st; done
+	$(PY) evaluate.py --benchmark $(addprefix runs/sweeps/,$(BENCH_SWEEPS)) --robustness 0,0.5,1 \
+		--robustness-runs 3 --out results --export-models models --verify-seed 20000
 
 demo: $(STAMP)
 	$(PY) -m envs.creature.demo
