@@ -39,15 +39,17 @@ sweep: $(STAMP)
 	exit $$status
 
 # `make benchmark`: issue 15's grids, each resumable (stopped, the same command finishes it from its
-# checkpoints; a trial that failed after its retries, exit 1, does not stop the rest), then results/, the
-# reference models in models/ and the headline tables (README, docs/benchmark.md) from all of them: days on
-# 2 cores (docs/benchmark.md, "Results across seeds"); the evaluations are cached in runs/eval_cache/
+# checkpoints; a trial that failed after its retries, exit 1, does not stop the rest, and the target exits 1
+# at the end), then results/, the reference models in models/ and the headline tables (README,
+# docs/benchmark.md) from all of them: days on 2 cores (docs/benchmark.md, "Results across seeds"); the
+# evaluations are cached in runs/eval_cache/
 BENCH_SWEEPS := benchmark-ppo-base benchmark-ppo benchmark-sac benchmark-pixels benchmark-measurements benchmark-robust
 benchmark: $(STAMP)
-	for s in $(BENCH_SWEEPS); do $(PY) train.py --sweep configs/sweeps/$$s.yaml; st=$$?; [ $$st -le 1 ] || exit $$st; done
+	worst=0; for s in $(BENCH_SWEEPS); do $(PY) train.py --sweep configs/sweeps/$$s.yaml; st=$$?; \
+		[ $$st -le 1 ] || exit $$st; [ $$st -eq 0 ] || worst=$$st; done; \
 	$(PY) evaluate.py --benchmark $(addprefix runs/sweeps/,$(BENCH_SWEEPS)) --robustness 0,0.5,1 \
-		--robustness-runs 3 --out results --export-models models --verify-seed 20000
-	$(PY) -m pipeline.headline
+		--robustness-runs 3 --out results --export-models models --verify-seed 20000 || exit $$?; \
+	$(PY) -m pipeline.headline || exit $$?; exit $$worst
 
 demo: $(STAMP)
 	$(PY) -m envs.creature.demo

@@ -36,6 +36,10 @@ def _f(x: float | None, fmt: str = ".3f") -> str:
     return "n/a" if x is None else format(x, fmt)
 
 
+def _first(x: float | None) -> str:
+    return "-" if x is None else f"{x:.2f}"  # nothing caught
+
+
 def _ci(pair: list) -> str:
     return "n/a" if pair[0] is None else f"[{pair[0]:.3f}, {pair[1]:.3f}]"
 
@@ -52,6 +56,8 @@ def main() -> None:
     from pipeline.hyperparams import parse_pairs
 
     overrides = parse_pairs(args.env_kwargs, "--env-kwargs", "name")
+    if "severity" in overrides:
+        ap.error("--env-kwargs: severity is the table's own loop; use --severities")
     print(f"{args.episodes} episodes, seeds {args.seed}-{args.seed + args.episodes - 1}, overrides {overrides}")
     print("| tier | severity | agent | capture rate | 95% CI | bound | normalized | 95% CI | success | 1st catch (s) | "
           "value rate | 95% CI | value bound | normalized value | 95% CI | specks taken |")
@@ -63,11 +69,13 @@ def main() -> None:
                 t = time.perf_counter()
                 r = play(name, env_id, severity, args.episodes, args.seed, **overrides)
                 took = time.perf_counter() - t
+                if r["bound_refusal"]:
+                    print(f"<!-- no bound: {r['bound_refusal']} -->")
                 shown = f"classical: {BEST_CLASSICAL[tier]}" if name == "classical" else name
                 print(f"| {tier} | {severity:g} | {shown} | {r['capture_rate']:.3f} | {_ci(r['capture_rate_ci95'])} | "
                       f"{_f(r['reachability_bound'])} | {_f(r['normalized_capture_rate'])} | "
                       f"{_ci(r['normalized_capture_rate_ci95'])} | {r['success_rate']:.2f} | "
-                      f"{_f(r['mean_time_to_first_capture_s'], '.2f')} | {r['value_rate']:.3f} | "
+                      f"{_first(r['mean_time_to_first_capture_s'])} | {r['value_rate']:.3f} | "
                       f"{_ci(r['value_rate_ci95'])} | {_f(r['value_bound'])} | {_f(r['normalized_value_rate'])} | "
                       f"{_ci(r['normalized_value_rate_ci95'])} | {r['mean_debris_taken']:.2f} | "
                       f"<!-- {took:.0f} s -->", flush=True)

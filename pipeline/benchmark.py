@@ -350,7 +350,7 @@ def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int
                                first["eval_seed"])
             rows.append(row)
             labelled.append((label, group))
-            verdicts.append({"env": env_id, "severity": row["severity"], "agent": label,
+            verdicts.append({"env": env_id, "severity": row["severity"], "world_kwargs": kw, "agent": label,
                              "verdict": verdict(row, refs["classical"])})
     curves = (robustness(runs, severities, robustness_episodes, runs[0]["eval_seed"], reps, robustness_runs,
                          cache_dir) if severities else [])

@@ -37,7 +37,7 @@ from .hyperparams import TIER_OF
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_DIR = ROOT / "runs" / "eval_cache"
-ROW_VERSION = 1  # bump when evaluate_agent's row gains or changes a field
+ROW_VERSION = 2  # bump when evaluate_agent's row gains or changes a field
 PACKAGES = ("numpy", "numba", "torch", "stable_baselines3", "gymnasium")
 
 

@@ -27,7 +27,7 @@ from agents.servo import DELAYS, SCREENS, SEARCHES, TARGET_ORDERS, TRACKERS, TRI
 from envs.creature import CreatureModel
 from envs.creature.params import N_DOF
 from envs.world import head_position
-from envs.world.ceiling import ReachModel, reachability
+from envs.world.ceiling import BoundRefused, ReachModel, reachability
 
 from .hyperparams import TIER_OF
 from .stats import capture_rate, mean, normalized_capture_rate_ci, stratified_bootstrap_ci
@@ -162,14 +162,15 @@ _BOUNDS: dict[str, tuple[np.ndarray, np.ndarray]] = {}
 
 
 def bound_refusal(env: Any) -> str | None:
-    """Why `episode_bounds` cannot bound this env's episodes, or None where it can: the bound's own model
-    refuses worlds outside its assumptions (evading insects, whose paths depend on the agent:
-    `envs.world.ceiling.EVASIVE_REFUSAL`; insects that outrun the body; no drag), and a row's bound and
-    normalized rate are then None."""
+    """Why `episode_bounds` cannot bound this env's episodes, or None where its world is inside the bound's
+    model: the model refuses evading insects (their paths depend on the agent:
+    `envs.world.ceiling.EVASIVE_REFUSAL`), insects that outrun the body, a body without drag
+    (`envs.world.ceiling.BoundRefused`). With erratic flight `episode_bounds` may still refuse the speeds some
+    episode's own paths reach."""
     config = env.unwrapped.config if hasattr(env, "unwrapped") else env.config
     try:
         ReachModel.from_config(config, max_episode_steps=1)  # its refusals do not depend on the horizon
-    except ValueError as exc:
+    except BoundRefused as exc:
         return str(exc)
     return None
 
@@ -234,9 +235,14 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
 
         bar = tqdm(total=episodes, desc=f"{spec.name} on {env_id}", unit="ep", leave=False)
     obs, _ = env.reset(seed=seed)
-    counts = episode_bounds(env, env_id) if has_bound(env) else None  # e.g. evasion: no sound bound
+    counts = values = None
+    refusal = bound_refusal(env)  # e.g. evasion: no sound bound, so the row has none
+    if refusal is None:
+        try:
+            counts, values = episode_bounds(env, env_id), episode_value_bounds(env, env_id)
+        except BoundRefused as exc:  # erratic flight: an episode's own paths outrun the body
+            refusal = str(exc)
     bound = None if counts is None else counts[:, 1] / np.maximum(counts[:, 0], 1)
-    values = episode_value_bounds(env, env_id) if counts is not None else None
     value_bound = None if values is None else values[:, 1] / np.maximum(values[:, 0], 1e-12)
     start = np.ones(episodes, dtype=bool)
     done = np.zeros(episodes, dtype=bool)
@@ -275,6 +281,7 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
         "env_kwargs": kwargs, "env": env_id, "episodes": episodes, "capture_rate": float(rate.mean()),
         "capture_rate_ci95": bootstrap_ci(rate, seed),
         "reachability_bound": None if bound is None else float(bound.mean()),
+        "bound_refusal": refusal,  # why there is no bound (None where there is one)
         "reachability_bound_ci95": None if bound is None else bootstrap_ci(bound, seed),
         "episodes_with_unreachable_insect": None if counts is None else float((counts[:, 2] < counts[:, 0]).mean()),
         "normalized_capture_rate": norm[0], "normalized_capture_rate_ci95": list(norm[1:]),

@@ -15,12 +15,16 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 from typing import Any
 
+from envs.hunt import HuntConfig
 from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS
+from envs.world.ceiling import BoundRefused, ReachModel
 
+from .evaluation import BEST_CLASSICAL
 from .hyperparams import TIER_OF
 from .sweep_spec import load_sweep
 
@@ -60,12 +64,24 @@ def _norm(row: dict[str, Any]) -> tuple[float, list[float] | None]:
     return row["score_value"], row.get("score_ci95")
 
 
-def _zero_shot(results: dict[str, Any], tier: str, algo: str) -> float | None:
+def _curve_at_default(results: dict[str, Any], tier: str, agent: str, zero_shot: bool = False) -> float | None:
+    """A robustness curve's IQM at the default severity: a reference's (``trained`` "-") or, ``zero_shot``,
+    the policy trained on the tier's base."""
     for c in results.get("robustness", []):
-        if c["tier"] == tier and c["agent"] == algo and c["trained"].endswith("(zero-shot)"):
-            if DEFAULT_SEVERITY in c["severities"]:
-                return c["iqm"][c["severities"].index(DEFAULT_SEVERITY)]
+        if c["tier"] != tier or c["agent"] != agent or DEFAULT_SEVERITY not in c["severities"]:
+            continue
+        if (c["trained"].endswith("(zero-shot)") if zero_shot else c["trained"] == "-"):
+            return c["iqm"][c["severities"].index(DEFAULT_SEVERITY)]
     return None
+
+
+def _bounded(tier: str) -> bool:
+    """Whether the tier at its default severity has a reachability bound (evading insects have none)."""
+    try:
+        ReachModel.from_config(HuntConfig.from_kwargs(tier), max_episode_steps=1)
+    except BoundRefused:
+        return False
+    return True
 
 
 def _learned_cell(row: dict[str, Any] | None, planned: int) -> tuple[str, float | None]:
@@ -79,64 +95,84 @@ def _learned_cell(row: dict[str, Any] | None, planned: int) -> tuple[str, float 
     return f"{{v}}{interval}, {seeds}, {budget}", value
 
 
+def _learned_row(rows: list[dict[str, Any]], env_id: str, algo: str, configuration: str) -> dict[str, Any] | None:
+    found = [r for r in rows if r["kind"] == "learned" and r["env"] == env_id and r["algo"] == algo
+             and r["configuration"] == configuration]
+    if len(found) > 1:
+        raise ValueError(f"{env_id}: {len(found)} learned rows of configuration {configuration!r} (from sweeps "
+                         f"{sorted(r.get('sweep', '?') for r in found)}); the headline needs one")
+    return found[0] if found else None
+
+
 def headline_rows(results: dict[str, Any], planned: dict[tuple[str, str, str], int]) -> list[list[str]]:
-    """The table's cells, one list per tier: tier, oracle, best classical, PPO, PPO zero-shot, SAC."""
+    """The table's cells, one list per tier: tier, oracle, best classical, PPO, PPO zero-shot, SAC. A tier
+    without a row of its own (no run trained on it yet) takes the oracle and the classical hunter from the
+    robustness curves, marked with a dagger (their episodes, `robustness_episodes`)."""
     rows = [r for r in results["rows"] if _at_default(r)]
     table = []
     for tier in TIERS:
         env_id = SCENARIOS[tier]["id"]
-        mine = [r for r in rows if r["env"] == env_id]
-        ref = {r["agent"]: r for r in mine if r["kind"] == "reference"}
+        ref = {r["agent"]: r for r in rows if r["env"] == env_id and r["kind"] == "reference"}
         label = tier
         if tier == "forage":
             label += " (value)"
         elif tier in LADDER and SCENARIOS[tier]["base"] != "hard":
             label += f" (on {SCENARIOS[tier]['base']})"
-        if "oracle" in ref and ref["oracle"].get("normalized_score") is None:
+        if not _bounded(tier):
             label += "; no bound: capture rate"
-        cells: list[tuple[str, float | None]] = []
-        if "classical" in ref:
-            spec = ref["classical"]["agent_spec"]
-            cells.append(("{v}" + f" (`{spec}`)", _norm(ref["classical"])[0]))
-        else:
-            cells.append(("not yet", None))
+        refs: dict[str, tuple[str, float | None]] = {}
+        for name in ("oracle", "classical"):
+            if name in ref:
+                spec = ref[name]["agent_spec"]
+                refs[name] = ("{v}", _norm(ref[name])[0])
+            else:
+                v = _curve_at_default(results, tier, name)
+                spec = BEST_CLASSICAL.get(tier, "servo")
+                refs[name] = ("not yet", None) if v is None else ("{v}†", v)
+            if name == "classical" and refs[name][1] is not None:
+                refs[name] = (refs[name][0] + f" (`{spec}`)", refs[name][1])
+        cells = [refs["classical"]]
         for column in ("ppo", "zero-shot", "sac"):
             if column == "zero-shot":
-                z = _zero_shot(results, tier, "ppo") if tier in LADDER else None
+                z = _curve_at_default(results, tier, "ppo", zero_shot=True) if tier in LADDER else None
                 cells.append(("-" if z is None else "{v}", z))
                 continue
             algo, configuration = COLUMNS[column]
-            learned = next((r for r in mine if r["kind"] == "learned" and r["algo"] == algo
-                            and r["configuration"] == configuration), None)
+            learned = _learned_row(rows, env_id, algo, configuration)
             cells.append(_learned_cell(learned, planned.get((algo, configuration, env_id), 0)))
         values = [round(v, 3) for _, v in cells if v is not None]
         best = max(values) if len(values) > 1 and values.count(max(values)) == 1 else None
         shown = []
-        for text, v in cells:
-            if v is not None:
+        for i, (text, v) in enumerate([refs["oracle"], *cells]):
+            if v is not None:  # the oracle (i = 0) is the ceiling's reference, never the row's best
                 figure = f"{v:.3f}"
-                text = text.replace("{v}", f"**{figure}**" if round(v, 3) == best else figure)
+                text = text.replace("{v}", f"**{figure}**" if i > 0 and round(v, 3) == best else figure)
             shown.append(text)
-        oracle = f"{_norm(ref['oracle'])[0]:.3f}" if "oracle" in ref else "not yet"
-        table.append([label, oracle, *shown])
+        table.append([label, *shown])
     return table
 
 
+MARGIN = re.compile(r"\(([+-]\d+\.\d+) of the (ceiling|score)")
+
+
 def verdict_lines(results: dict[str, Any]) -> list[str]:
-    """Per learned configuration: the tiers where it beats, ties or loses to the best classical hunter, and by
-    how much of the ceiling (the report's verdicts)."""
+    """Per learned configuration: the tiers (each at its default severity, in its own world) where it beats,
+    ties or loses to the best classical hunter, and by how much of the ceiling (of the score where a tier
+    has no bound): the report's verdicts."""
     out = []
     by_agent: dict[str, dict[str, list[str]]] = {}
     for v in results.get("verdicts", []):
+        if v["severity"] not in (None, DEFAULT_SEVERITY) or v.get("world_kwargs", {}).keys() - {"severity"}:
+            continue
         text = v["verdict"]
         word = next((w for w in ("beats", "ties", "loses") if f" {w} " in text), None)
-        if word is None:  # too few seeds for a verdict
+        margin = MARGIN.search(text)
+        if word is None or margin is None:  # too few seeds for a verdict
             continue
-        margin = text[text.rfind("(") + 1:text.rfind(" of the ceiling")]
-        tier = TIER_OF[v["env"]]
-        by_agent.setdefault(v["agent"], {}).setdefault(word, []).append(f"{tier} ({margin})")
+        figure = margin.group(1) + ("" if margin.group(2) == "ceiling" else " of the score")
+        by_agent.setdefault(v["agent"], {}).setdefault(word, []).append(f"{TIER_OF[v['env']]} ({figure})")
+    phrase = {"beats": "beats it on", "ties": "ties it on", "loses": "loses to it on"}
     for agent, words in by_agent.items():
-        phrase = {"beats": "beats it on", "ties": "ties it on", "loses": "loses to it on"}
         parts = [f"{phrase[w]} {', '.join(words[w])}" for w in phrase if w in words]
         out.append(f"- {agent} against the best classical hunter, by the share of the ceiling: {'; '.join(parts)}.")
     return out
@@ -148,7 +184,11 @@ def headline_block(results: dict[str, Any], planned: dict[tuple[str, str, str], 
               "SAC"]
     lines = [START, "", "| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |"]
     lines += ["| " + " | ".join(r) + " |" for r in headline_rows(results, planned)]
-    lines += ["", *verdict_lines(results)]
+    lines += [""]
+    if any("†" in cell for row in headline_rows(results, planned) for cell in row):
+        lines += [f"- †: no run trained on the tier yet, so from the robustness curves "
+                  f"({results.get('robustness_episodes')} episodes per point)."]
+    lines += verdict_lines(results)
     steps, hours = results.get("total_env_steps"), results.get("total_wall_clock_s")
     if steps is not None and hours is not None:
         lines += [f"- Compute so far: {steps / 1e6:.0f}M env steps and {hours / 3600:.1f} h of training wall-clock, "
@@ -168,22 +208,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check", action="store_true", help="exit 1 where a block differs from results/ (no writing)")
     args = ap.parse_args(argv)
     block = headline_block(json.loads(RESULTS.read_text()))
-    stale = []
+    new: dict[Path, str] = {}
     for path in TARGETS:
-        text = path.read_text()
         try:
-            new = replace_block(text, block, str(path.relative_to(ROOT)))
-        except ValueError as exc:
+            new[path] = replace_block(path.read_text(), block, str(path.relative_to(ROOT)))
+        except ValueError as exc:  # before any file is written
             print(f"headline: {exc}", file=sys.stderr)
             return 2
-        if new != text:
-            stale.append(path.relative_to(ROOT))
-            if not args.check:
-                path.write_text(new)
-    if args.check and stale:
-        print(f"headline: {', '.join(map(str, stale))} differ from results/benchmark.json; run python -m "
-              "pipeline.headline", file=sys.stderr)
-        return 1
+    stale = [path for path in TARGETS if new[path] != path.read_text()]
+    if args.check:
+        if stale:
+            print(f"headline: {', '.join(str(p.relative_to(ROOT)) for p in stale)} differ from "
+                  "results/benchmark.json; run python -m pipeline.headline", file=sys.stderr)
+            return 1
+    else:
+        for path in stale:
+            path.write_text(new[path])
     print(f"headline: {'checked' if args.check else 'wrote'} {', '.join(str(p.relative_to(ROOT)) for p in TARGETS)}")
     return 0
 

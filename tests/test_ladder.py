@@ -314,3 +314,24 @@ def test_a_world_outside_the_bounds_model_is_evaluated_without_a_bound():
     row = evaluate_agent(servo, "AmphibianHunt-v1", 2, 10000, fast)
     assert row["reachability_bound"] is None and row["normalized_capture_rate"] is None
     assert row["normalized_capture_rate_ci95"] == [None, None] and 0.0 <= row["capture_rate"] <= 1.0
+    assert "faster than the insects' boxes" in row["bound_refusal"]
+    # erratic flight: the start's speeds pass, the episode's own paths outrun the body
+    erratic = evaluate_agent(servo, "AmphibianHuntErratic-v1", 2, 10000, {"flight_sigma": 0.5})
+    assert erratic["reachability_bound"] is None and "faster than the insects' boxes" in erratic["bound_refusal"]
+    assert evaluate_agent(servo, "AmphibianHuntErratic-v1", 2, 10000)["bound_refusal"] is None
+
+
+def test_only_the_bounds_own_refusal_means_no_bound(monkeypatch):
+    """A ValueError that is not the bound's refusal (a bug, bad numbers) propagates: it never becomes a row
+    without a bound."""
+    from envs.world import ceiling
+    from pipeline.evaluation import bound_refusal
+
+    vec = gym.make_vec("AmphibianHunt-v1", num_envs=2, vectorization_mode="vector_entry_point")
+
+    def broken(*args, **kwargs):
+        raise ValueError("math domain error")
+
+    monkeypatch.setattr(ceiling.ReachModel, "from_config", classmethod(lambda cls, *a, **k: broken()))
+    with pytest.raises(ValueError, match="math domain error"):
+        bound_refusal(vec)

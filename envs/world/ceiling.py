@@ -58,6 +58,12 @@ BOUND = np.dtype([("speed", "f8"), ("accel", "f8"), ("reach", "f8"), ("half_y", 
                   ("substeps", "i8"), ("slack", "f8")])
 
 
+class BoundRefused(ValueError):
+    """The world lies outside the bound's model (evading insects, insects that outrun the body, no drag, ...):
+    no sound bound exists for it, so a report gives none (`pipeline.evaluation.bound_refusal`). Bad input
+    (shapes, values) stays a plain ValueError."""
+
+
 # evasion (the ladder's evasive tier): the insects' paths depend on the agent, so no replay of them bounds
 # every agent (an agent may trigger an escape that carries an insect into its reach); no bound is given
 EVASIVE_REFUSAL = ("the reachability bound is unavailable for evading insects (evade_distance > 0): their paths "
@@ -94,16 +100,16 @@ class ReachModel:
         """``config``: a `envs.hunt.HuntConfig` (read by attribute: world, creature, tau_limit, control_dt)."""
         w, c, tau, dt = config.world, config.creature, config.tau_limit, config.control_dt
         if w.evasive:
-            raise ValueError(EVASIVE_REFUSAL)
+            raise BoundRefused(EVASIVE_REFUSAL)
         force = math.hypot(tau[1], tau[2])  # N, both horizontal actuators at full force: the diagonal
         a, b = c.body_drag_quadratic, c.body_drag_linear  # a v^2 + b v = force at the terminal speed
         v_term = (-b + math.sqrt(b * b + 4 * a * force)) / (2 * a) if a > 0 else math.inf
         if not math.isfinite(v_term):
-            raise ValueError("the reachability bound needs water drag on the body (a finite top speed)")
+            raise BoundRefused("the reachability bound needs water drag on the body (a finite top speed)")
         speed = SPEED_MARGIN * v_term
         accel = SPEED_MARGIN * (force + tau[4] + tau[6]) / (c.m1 + c.body_added_mass)
         if c.q_lower[4] < 0 or c.q_lower[6] < 0:
-            raise ValueError("the reachability bound assumes the jaw and tongue extensions are >= 0")
+            raise BoundRefused("the reachability bound assumes the jaw and tongue extensions are >= 0")
         reach = c.q_upper[4] + c.q_upper[6] + w.capture_radius
         head_z = c.q_upper[0] + c.a4
         F = flight_record(w, dt)[0]
@@ -116,14 +122,14 @@ class ReachModel:
 
     def with_insect_speeds(self, u: float, climb: float) -> ReachModel:
         """This model for insects flying at most ``u`` m/s horizontally and ``climb`` m/s vertically: the box
-        drift and the bounce jump that follow (a ValueError where the body is not faster than the boxes)."""
+        drift and the bounce jump that follow (`BoundRefused` where the body is not faster than the boxes)."""
         dt, reach = self.dt, self.reach
         # the box's half width along x, sqrt(reach^2 - dz^2), over the heights an insect's path takes (a
         # step's climb may overshoot the band before the bounce)
         dz_max = self.height[1] + climb * dt - self.head_z
         if not dz_max < reach:
-            raise ValueError(f"the reachability bound needs every insect height within the tongue's reach from "
-                             f"the top of the depth band: {dz_max:g} m above the head, reach {reach:g} m")
+            raise BoundRefused(f"the reachability bound needs every insect height within the tongue's reach "
+                               f"from the top of the depth band: {dz_max:g} m above the head, reach {reach:g} m")
         rho_min = math.sqrt(reach * reach - dz_max * dz_max)
         rho_rate = climb * dz_max / rho_min  # m/s, fastest change of that half width
         drift = u + rho_rate
@@ -132,8 +138,8 @@ class ReachModel:
         # the body must outrun a catch box; a jump happens at a bounce, not every step, and enters every
         # distance test as slack, so it is no speed
         if not self.speed > drift:
-            raise ValueError(f"the reachability bound needs the body faster than the insects' boxes "
-                             f"({self.speed:g} m/s against {drift:g} m/s)")
+            raise BoundRefused(f"the reachability bound needs the body faster than the insects' boxes "
+                               f"({self.speed:g} m/s against {drift:g} m/s)")
         return dataclasses.replace(self, drift=drift, jump=jump)
 
     @property
