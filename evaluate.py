@@ -106,7 +106,7 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
     if args.export_models is not None:
         from pipeline.benchmark import export_reference_models
 
-        for path in export_reference_models(results, Path(args.export_models)):
+        for path in export_reference_models(results, Path(args.export_models), args.export_min_seeds or 1):
             print(f"reference model: {path}")
         if args.verify_seed is not None:
             from pipeline.benchmark import verify_reference_models
@@ -163,6 +163,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--export-models", default=None, metavar="DIR",
                     help="with --benchmark: copy each configuration's median-seed run per tier into DIR (models/) "
                          "as CONFIGURATION-TIER.zip with its normalization stats, config and logs")
+    ap.add_argument("--export-min-seeds", type=int, default=None, metavar="N",
+                    help="with --export-models: only the rows with at least N runs (default 1: every row)")
     ap.add_argument("--verify-seed", type=int, default=None, metavar="SEED",
                     help="with --export-models: replay each exported model on the episodes from SEED and check it "
                          "lands inside its committed row's interval")
@@ -181,6 +183,7 @@ def main(argv: list[str] | None = None) -> int:
         given = {"--robustness": args.robustness is not None, "--export-models": args.export_models is not None,
                  "--robustness-episodes": args.robustness_episodes is not None,
                  "--robustness-runs": args.robustness_runs is not None, "--verify-seed": args.verify_seed is not None,
+                 "--export-min-seeds": args.export_min_seeds is not None,
                  "--eval-cache": args.eval_cache is not None, "--no-eval-cache": args.no_eval_cache}
         if args.benchmark is None and any(given.values()):
             raise ConfigError(f"{next(k for k, v in given.items() if v)} only applies with --benchmark")
@@ -191,8 +194,11 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError("--eval-cache and --no-eval-cache exclude each other")
         if args.eval_cache is not None and Path(args.eval_cache).exists() and not Path(args.eval_cache).is_dir():
             raise ConfigError(f"--eval-cache {args.eval_cache} is a file, not a folder")
-        if args.verify_seed is not None and args.export_models is None:
-            raise ConfigError("--verify-seed only applies with --export-models")
+        for flag, value in (("--verify-seed", args.verify_seed), ("--export-min-seeds", args.export_min_seeds)):
+            if value is not None and args.export_models is None:
+                raise ConfigError(f"{flag} only applies with --export-models")
+        if args.export_min_seeds is not None and args.export_min_seeds < 1:
+            raise ConfigError(f"--export-min-seeds must be >= 1, got {args.export_min_seeds}")
         if args.verify_seed is not None and not 0 <= args.verify_seed <= 2**32 - 1 - (args.episodes or 200):
             raise ConfigError(f"--verify-seed must be in [0, 2**32 - 1 - episodes], got {args.verify_seed}")
         if args.export_models is not None and Path(args.export_models).exists() and \
@@ -201,8 +207,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.benchmark is not None:
             if args.sweep is not None or args.video or args.env_kwargs or args.agents is not None or args.env:
                 raise ConfigError("--benchmark takes only --episodes, --seed, --out, --robustness, "
-                                  "--robustness-episodes, --robustness-runs, --export-models, --verify-seed, "
-                                  "--eval-cache and --no-eval-cache")
+                                  "--robustness-episodes, --robustness-runs, --export-models, --export-min-seeds, "
+                                  "--verify-seed, --eval-cache and --no-eval-cache")
             return evaluate_benchmark_cli(args)
         if args.sweep is not None:
             if args.video or args.env_kwargs:

@@ -580,13 +580,14 @@ def _export_config(src: Path, dst: Path) -> None:
     dst.write_text(text)
 
 
-def export_reference_models(results: dict[str, Any], models_dir: Path) -> list[Path]:
+def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds: int = 1) -> list[Path]:
     """Copy each learned row's median-seed run into ``models_dir`` as ``<configuration>-<tier>.zip`` (its
     label's, with ``-severity<s>`` off a ladder tier's default) with its VecNormalize statistics, config and
     TensorBoard logs beside it (`evaluate.py` finds them from the zip's path, as for the committed models),
     and note it in the row (reference_model, reference_seed). A model of the same name there is replaced
     whole (zip, statistics, config, logs: nothing of the old one stays beside the new); two rows that would
-    share a name are a ConfigError."""
+    share a name are a ConfigError. Rows with fewer than ``min_seeds`` runs are left out (a grid still
+    filling: its median seed would move, and each export is a committed binary)."""
     import shutil
 
     models_dir = Path(models_dir)
@@ -595,7 +596,7 @@ def export_reference_models(results: dict[str, Any], models_dir: Path) -> list[P
     models_dir.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
     for row in results["rows"]:
-        if row["kind"] != "learned":
+        if row["kind"] != "learned" or len(row["seeds"]) < min_seeds:
             continue
         runs = [r for r in results["runs"] if r["env"] == row["env"] and r["configuration"] == row["configuration"]
                 and r["sweep"] == row["sweep"] and r["world_kwargs"] == row["world_kwargs"]]

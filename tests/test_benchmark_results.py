@@ -51,7 +51,7 @@ def _fake_run(tmp_path, name, stats=True):
 
 def _results(runs):
     rows = [{"kind": "learned", "agent": r["configuration"], "configuration": r["configuration"], "sweep": r["sweep"],
-             "env": "AmphibianHuntEasy-v1", "severity": None, "world_kwargs": {}} for r in runs]
+             "env": "AmphibianHuntEasy-v1", "severity": None, "world_kwargs": {}, "seeds": [r["seed"]]} for r in runs]
     return {"rows": rows, "runs": runs}
 
 
@@ -76,6 +76,10 @@ def test_an_export_replaces_a_model_whole_and_refuses_two_rows_of_one_name(tmp_p
     assert not (models / "ppo-easy.vecnormalize.pkl").exists()  # the old model's statistics do not stay
     assert [p.name for p in (models / "ppo-easy.tb" / "PPO_1").iterdir()] == ["events.out.tfevents.new"]
     assert results["rows"][0]["reference_seed"] == 0
+    few = _results([r])
+    few["rows"][0]["seeds"] = [0]
+    assert export_reference_models(few, tmp_path / "other", min_seeds=2) == []  # a grid still filling: left out
+    assert not (tmp_path / "other" / "ppo-easy.zip").exists()
     twin = {**r, "sweep": "t"}
     with pytest.raises(ConfigError, match="two rows would both be"):
         export_reference_models(_results([r, twin]), models)
@@ -109,6 +113,10 @@ def test_bad_benchmark_flags_are_one_line_errors_before_any_work(tmp_path, capsy
                           "--robustness-runs only applies with --robustness"),
                          (["--benchmark", str(tmp_path), "--export-models", "m", "--verify-seed", "-1"],
                           "--verify-seed must be in"),
+                         (["--benchmark", str(tmp_path), "--export-min-seeds", "3"],
+                          "--export-min-seeds only applies with --export-models"),
+                         (["--benchmark", str(tmp_path), "--export-models", "m", "--export-min-seeds", "0"],
+                          "--export-min-seeds must be >= 1"),
                          (["--benchmark", str(tmp_path), "--export-models", str(tmp_path / "file")],
                           "is a file, not a folder"),
                          (["--no-eval-cache"], "--no-eval-cache only applies with --benchmark"),
