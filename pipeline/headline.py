@@ -18,13 +18,13 @@ import json
 import re
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 from envs.hunt import HuntConfig
 from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS
-from envs.world.ceiling import BoundRefused, ReachModel
 
-from .evaluation import BEST_CLASSICAL
+from .evaluation import BEST_CLASSICAL, bound_refusal
 from .hyperparams import TIER_OF
 from .sweep_spec import load_sweep
 
@@ -77,11 +77,8 @@ def _curve_at_default(results: dict[str, Any], tier: str, agent: str, zero_shot:
 
 def _bounded(tier: str) -> bool:
     """Whether the tier at its default severity has a reachability bound (evading insects have none)."""
-    try:
-        ReachModel.from_config(HuntConfig.from_kwargs(tier), max_episode_steps=1)
-    except BoundRefused:
-        return False
-    return True
+    # `bound_refusal` reads an env's `config`: the tier's own, no env built
+    return bound_refusal(SimpleNamespace(config=HuntConfig.from_kwargs(tier))) is None
 
 
 def _learned_cell(row: dict[str, Any] | None, planned: int) -> tuple[str, float | None]:
@@ -183,9 +180,10 @@ def headline_block(results: dict[str, Any], planned: dict[tuple[str, str, str], 
     header = ["tier", "oracle", "best classical", "PPO trained on the tier", "PPO trained on its base, zero-shot",
               "SAC"]
     lines = [START, "", "| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |"]
-    lines += ["| " + " | ".join(r) + " |" for r in headline_rows(results, planned)]
+    table = headline_rows(results, planned)
+    lines += ["| " + " | ".join(r) + " |" for r in table]
     lines += [""]
-    if any("†" in cell for row in headline_rows(results, planned) for cell in row):
+    if any("†" in cell for row in table for cell in row):
         lines += [f"- †: no run trained on the tier yet, so from the robustness curves "
                   f"({results.get('robustness_episodes')} episodes per point)."]
     lines += verdict_lines(results)
@@ -208,14 +206,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check", action="store_true", help="exit 1 where a block differs from results/ (no writing)")
     args = ap.parse_args(argv)
     block = headline_block(json.loads(RESULTS.read_text()))
+    old = {path: path.read_text() for path in TARGETS}
     new: dict[Path, str] = {}
     for path in TARGETS:
         try:
-            new[path] = replace_block(path.read_text(), block, str(path.relative_to(ROOT)))
+            new[path] = replace_block(old[path], block, str(path.relative_to(ROOT)))
         except ValueError as exc:  # before any file is written
             print(f"headline: {exc}", file=sys.stderr)
             return 2
-    stale = [path for path in TARGETS if new[path] != path.read_text()]
+    stale = [path for path in TARGETS if new[path] != old[path]]
     if args.check:
         if stale:
             print(f"headline: {', '.join(str(p.relative_to(ROOT)) for p in stale)} differ from "
