@@ -25,7 +25,10 @@ across seeds: IQM, mean, median and optimality gap with stratified bootstrap int
 ``--benchmark`` writes the benchmark's results (`pipeline.benchmark`): every tier the sweeps trained on, its
 references (the bound, the oracle, the tier's best classical hunter, random) and each configuration's runs
 across seeds, with the probability that a run beats the classical hunter; ``benchmark.json``,
-``benchmark.md`` and ``benchmark_profile.png`` (default out: results/).
+``benchmark.md`` and ``benchmark_profile.png`` (default out: results/). It keeps a record of every finished
+run in ``OUT/runs/<sweep>/`` (`pipeline.run_records`; ``--records DIR`` for another folder) and counts the
+recorded runs whose trial dirs are not here (trained on another machine or in an earlier session): commit
+``results/runs/`` with the results, or the runs are lost with the machine.
 """
 
 from __future__ import annotations
@@ -70,6 +73,9 @@ def evaluate_sweep_cli(args: argparse.Namespace) -> int:
         print(f"evaluate.py: trial {f['trial']} failed and is left out: {f['error']}", file=sys.stderr)
     for u in report["unfinished"]:
         print(f"evaluate.py: trial {u['trial']} has not finished ({u['status']}) and is left out", file=sys.stderr)
+    for name in report["recorded"]:
+        print(f"evaluate.py: trial {name} finished elsewhere (a run record; its model is not here) and is left "
+              "out; evaluate.py --benchmark counts it", file=sys.stderr)
     print(f"report: {out / 'sweep_report.md'}")
     return 0
 
@@ -79,9 +85,10 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
     from pipeline.benchmark import build_results, write_results
 
     dirs = [Path(d) for d in args.benchmark]
-    missing = [d for d in dirs if not d.is_dir()]
-    if missing:
-        raise ConfigError(f"--benchmark: not a sweep dir: {missing[0]}")
+    out = Path(args.out or "results")
+    records = Path(args.records) if args.records is not None else out / "runs"
+    if records.exists() and not records.is_dir():
+        raise ConfigError(f"--records {records} is a file, not a folder")
     severities = None
     if args.robustness is not None:
         try:
@@ -100,9 +107,11 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
     cache = None if args.no_eval_cache else Path(args.eval_cache or DEFAULT_DIR)
     results = build_results(dirs, args.episodes, args.seed, severities=severities,
                             robustness_episodes=robustness_episodes, robustness_runs=args.robustness_runs,
-                            cache_dir=cache)
-    out = Path(args.out or "results")
-    write_results(results, out)  # first: an export that fails loses none of the evaluations
+                            cache_dir=cache, records_dir=records)
+    from pipeline.benchmark import write_run_records
+
+    written = write_run_records(results, records)  # first: nothing after this can lose a finished run
+    write_results(results, out)  # before the export: an export that fails loses none of the evaluations
     if args.export_models is not None:
         from pipeline.benchmark import export_reference_models
 
@@ -118,6 +127,10 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
     write_results(results, out)
     for v in results["verdicts"]:
         print(v["verdict"], f"({v['env']})")
+    rec = results["records"]
+    print(f"run records: {len(written)} written to {records}; {rec['recorded_runs']} runs counted from their "
+          f"records (trial dirs not here)" + (f", {rec['evaluated_under_other_code']} of them evaluated under "
+                                              "other code" if rec["evaluated_under_other_code"] else ""))
     print(f"results: {out / 'benchmark.md'}")
     return 0
 
@@ -160,6 +173,8 @@ def main(argv: list[str] | None = None) -> int:
                          "runs/eval_cache; keyed by the agent's files, the code of envs/, agents/ and the "
                          "evaluation, the package versions, the env id and kwargs, the episodes)")
     ap.add_argument("--no-eval-cache", action="store_true", help="with --benchmark: evaluate everything anew")
+    ap.add_argument("--records", default=None, metavar="DIR",
+                    help="with --benchmark: the run records to read and write (default OUT/runs: results/runs)")
     ap.add_argument("--export-models", default=None, metavar="DIR",
                     help="with --benchmark: copy each configuration's median-seed run per tier into DIR (models/) "
                          "as CONFIGURATION-TIER.zip with its normalization stats, config and logs")
@@ -184,7 +199,8 @@ def main(argv: list[str] | None = None) -> int:
                  "--robustness-episodes": args.robustness_episodes is not None,
                  "--robustness-runs": args.robustness_runs is not None, "--verify-seed": args.verify_seed is not None,
                  "--export-min-seeds": args.export_min_seeds is not None,
-                 "--eval-cache": args.eval_cache is not None, "--no-eval-cache": args.no_eval_cache}
+                 "--eval-cache": args.eval_cache is not None, "--no-eval-cache": args.no_eval_cache,
+                 "--records": args.records is not None}
         if args.benchmark is None and any(given.values()):
             raise ConfigError(f"{next(k for k, v in given.items() if v)} only applies with --benchmark")
         for flag in ("--robustness-episodes", "--robustness-runs"):
@@ -208,7 +224,7 @@ def main(argv: list[str] | None = None) -> int:
             if args.sweep is not None or args.video or args.env_kwargs or args.agents is not None or args.env:
                 raise ConfigError("--benchmark takes only --episodes, --seed, --out, --robustness, "
                                   "--robustness-episodes, --robustness-runs, --export-models, --export-min-seeds, "
-                                  "--verify-seed, --eval-cache and --no-eval-cache")
+                                  "--verify-seed, --eval-cache, --no-eval-cache and --records")
             return evaluate_benchmark_cli(args)
         if args.sweep is not None:
             if args.video or args.env_kwargs:

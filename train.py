@@ -15,7 +15,9 @@ same run, step counter and TensorBoard curves included. Bad input: one line on s
 ``--sweep`` runs a grid of configurations x env ids x seeds on Ray Tune (pipeline/sweep.py): every trial is
 such a run dir under ``<sweep dir>/trials/``; failed trials are retried from their last checkpoint and
 reported in ``sweep_results.json``. Exit code 1 when a trial still failed after its retries, 130 after Ctrl-C
-(the same command resumes the unfinished trials).
+(the same command resumes the unfinished trials). A trial with a run record in ``results/runs/<sweep>/``
+(``--records DIR``; `evaluate.py --benchmark` writes them, git keeps them) finished on another machine or in
+an earlier session and is skipped.
 """
 
 from __future__ import annotations
@@ -75,6 +77,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                     help="with --sweep: an existing Ray cluster ('auto', 'HOST:PORT', 'ray://HOST:10001'); "
                          "default: a local Ray instance")
     ap.add_argument("--num-cpus", type=int, default=None, help="with --sweep, local Ray: CPUs to use (default all)")
+    ap.add_argument("--records", default=None, metavar="DIR",
+                    help="with --sweep: trials with a run record here finished elsewhere and are skipped (default "
+                         "results/runs, what evaluate.py --benchmark writes and git keeps)")
     ap.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
                     help="override a hyperparameter (YAML value)")
     return ap.parse_args(argv)
@@ -97,11 +102,18 @@ def run_sweep_cli(args: argparse.Namespace) -> int:
         raise ConfigError(f"--num-cpus must be >= 1, got {args.num_cpus}")
     sweep = load_sweep(args.sweep)
     sweep_dir = Path(args.run_dir or f"runs/sweeps/{sweep.name}")
+    from pipeline.run_records import DEFAULT_DIR
+
+    records = Path(args.records) if args.records is not None else DEFAULT_DIR
+    if records.exists() and not records.is_dir():
+        raise ConfigError(f"--records {records} is a file, not a folder")
     summary = run_sweep(sweep, sweep_dir, address=args.address, num_cpus=args.num_cpus,
-                        verbose=0 if args.no_progress else 1)
+                        verbose=0 if args.no_progress else 1, records_dir=records)
     retried = [r for r in summary["trials"] if r["retries"]]
-    print(f"sweep {sweep.name}: {summary['done']}/{len(summary['trials'])} trials done, "
-          f"{len(retried)} retried; {sweep_dir / RESULTS}; curves: tensorboard --logdir {sweep_dir / 'trials'}")
+    print(f"sweep {sweep.name}: {summary['done']}/{len(summary['trials'])} trials done"
+          + (f" (and {summary['recorded']} finished elsewhere: run records in {records / sweep.name})"
+             if summary["recorded"] else "")
+          + f", {len(retried)} retried; {sweep_dir / RESULTS}; curves: tensorboard --logdir {sweep_dir / 'trials'}")
     if summary["interrupted"]:
         print(f"train.py: sweep interrupted with {len(summary['interrupted'])} trials unfinished; the same command "
               "resumes them from their checkpoints", file=sys.stderr)
@@ -174,8 +186,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.sweep is not None:
             return run_sweep_cli(args)
-        if args.address is not None or args.num_cpus is not None:
-            raise ConfigError("--address and --num-cpus only apply with --sweep")
+        if args.address is not None or args.num_cpus is not None or args.records is not None:
+            raise ConfigError("--address, --num-cpus and --records only apply with --sweep")
         if args.resume is None:  # a resumed run keeps its own; a flag given with --resume must match it
             for key, value in RUN_DEFAULTS.items():
                 if getattr(args, key) is None:

@@ -35,10 +35,11 @@ from agents.policy import model_config
 from envs.hunt import HuntConfig
 from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS
 
-from .eval_cache import evaluate_cached
-from .evaluation import BEST_CLASSICAL, TIER_OF, evaluate_agent, parse_agents
+from . import run_records as rr
+from .eval_cache import code_identity, evaluate_cached
+from .evaluation import BEST_CLASSICAL, TIER_OF, evaluate_agent, learning_curve, parse_agents
 from .stats import iqm, stratified_bootstrap_ci
-from .sweep import read_events
+from .sweep import RESULTS, read_events
 from .sweep_report import load_results
 
 REFERENCES = ("oracle", "classical", "random")  # "classical": the tier's BEST_CLASSICAL
@@ -126,38 +127,79 @@ def _reference_row(name: str, env_id: str, episodes: int, seed: int, world: dict
             "mean_debris_taken": row["mean_debris_taken"], "env_steps": None, "wall_clock_s": None}
 
 
-def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None,
-              cache_dir: Path | None = None) -> list[dict[str, Any]]:
-    """Each finished trial of a sweep dir evaluated on the held-out episodes."""
-    summary = load_results(sweep_dir)
-    episodes = episodes or summary["evaluation"]["episodes"]
-    seed = summary["evaluation"]["seed"] if seed is None else seed
-    runs = []
-    for t in summary["trials"]:
+def _trial_run(t: dict[str, Any], sweep: str, run_dir: Path, episodes: int, seed: int,
+               cache_dir: Path | None) -> dict[str, Any]:
+    """A finished trial's run row from its dir: its model evaluated on the held-out episodes, its learning
+    curve and settings read for its record (`pipeline.run_records`)."""
+    import yaml
+
+    (spec,) = parse_agents(f"{t['algo']}={run_dir / 'model.zip'}")
+    row = evaluate_cached(spec, t["env"], episodes, seed, None, cache_dir)
+    world = world_kwargs(spec.env_kwargs)
+    score, norm = _score(row, t["env"], world)
+    trained = (model_config(run_dir / "model.zip").get("env_kwargs") or {}).get("severity_levels")
+    curve = learning_curve(run_dir / "model.zip")
+    cfg = yaml.safe_load((run_dir / "config.yaml").read_text()) if (run_dir / "config.yaml").is_file() else None
+    return {"sweep": sweep, "trial": t["trial"], "configuration": t["configuration"], "algo": t["algo"],
+            "model": str(run_dir / "model.zip"), "world_kwargs": world, "severity_levels": trained,
+            "env": t["env"], "seed": t["seed"], "severity": tier_severity(t["env"], spec.env_kwargs),
+            "env_kwargs": spec.env_kwargs, "episodes": episodes, "eval_seed": seed, "score_value": score,
+            "normalized_score": norm, "score_ci95": _score_cis(row, t["env"], world)[0],
+            "capture_rate": row["capture_rate"],
+            "normalized_capture_rate": row["normalized_capture_rate"], "value_rate": row["value_rate"],
+            "normalized_value_rate": row["normalized_value_rate"],
+            "mean_time_to_first_capture_s": row["mean_time_to_first_capture_s"],
+            "mean_energy_j": row["mean_energy"], "mean_debris_taken": row["mean_debris_taken"],
+            "env_steps": int(t["timesteps"]), "wall_clock_s": round(wall_clock_s(run_dir), 1),
+            "source": "trial", "learning_curve": None if curve is None else rr.thin_curve(*curve),
+            "config": None if cfg is None else rr.portable_config(cfg)}
+
+
+def _recorded_run(rec: dict[str, Any], path: Path, episodes: int | None, seed: int | None) -> dict[str, Any]:
+    run = rr.run_from_record(rec)
+    if (episodes is not None and run["episodes"] != episodes) or (seed is not None and run["eval_seed"] != seed):
+        raise ConfigError(f"run record {path} was evaluated on {run['episodes']} episodes from seed "
+                          f"{run['eval_seed']}, and its model is not here to play others: give --episodes "
+                          f"{run['episodes']} --seed {run['eval_seed']}, or another --out")
+    return run
+
+
+def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None, cache_dir: Path | None = None,
+              records_dir: Path | None = None) -> list[dict[str, Any]]:
+    """Each finished trial of a sweep: from its trial dir where that is there and done (evaluated on the
+    held-out episodes), else from its run record in ``records_dir`` (a run trained on another machine or in
+    an earlier session). A sweep dir that is not there at all is fine where records of its name are."""
+    from .sweep import trial_status
+
+    sweep_dir = Path(sweep_dir)
+    summary = load_results(sweep_dir) if (sweep_dir / RESULTS).is_file() else None
+    name = summary["sweep"] if summary else sweep_dir.name
+    records = rr.read_records(records_dir, name)
+    if summary is None and not records:
+        raise ConfigError(f"--benchmark: not a sweep dir (no {RESULTS}), and no run records of sweep {name!r} "
+                          f"in {records_dir}: {sweep_dir}")
+    if summary is not None:
+        episodes = episodes or summary["evaluation"]["episodes"]
+        seed = summary["evaluation"]["seed"] if seed is None else seed
+    runs, used = [], set()
+    for t in summary["trials"] if summary else []:
         run_dir = sweep_dir / t["run_dir"]
         if (run_dir / "model.zip").is_file() and t["status"] != "done":
-            from .sweep import trial_status
-
             t = {**t, **trial_status(run_dir)}
-        if t["status"] != "done":
-            continue
-        (spec,) = parse_agents(f"{t['algo']}={run_dir / 'model.zip'}")
-        row = evaluate_cached(spec, t["env"], episodes, seed, None, cache_dir)
-        world = world_kwargs(spec.env_kwargs)
-        score, norm = _score(row, t["env"], world)
-        trained = (model_config(run_dir / "model.zip").get("env_kwargs") or {}).get("severity_levels")
-        runs.append({"sweep": summary["sweep"], "configuration": t["configuration"], "algo": t["algo"],
-                     "model": str(run_dir / "model.zip"), "world_kwargs": world, "severity_levels": trained,
-                     "env": t["env"], "seed": t["seed"], "severity": tier_severity(t["env"], spec.env_kwargs),
-                     "env_kwargs": spec.env_kwargs, "episodes": episodes, "eval_seed": seed, "score_value": score,
-                     "normalized_score": norm, "score_ci95": _score_cis(row, t["env"], world)[0],
-                     "capture_rate": row["capture_rate"],
-                     "normalized_capture_rate": row["normalized_capture_rate"], "value_rate": row["value_rate"],
-                     "normalized_value_rate": row["normalized_value_rate"],
-                     "mean_time_to_first_capture_s": row["mean_time_to_first_capture_s"],
-                     "mean_energy_j": row["mean_energy"], "mean_debris_taken": row["mean_debris_taken"],
-                     "env_steps": int(t["timesteps"]),
-                     "wall_clock_s": round(wall_clock_s(run_dir), 1)})
+        if t["status"] == "done":
+            runs.append(_trial_run(t, name, run_dir, episodes, seed, cache_dir))
+            used.add(t["trial"])
+        elif t["trial"] in records:
+            path = rr.record_path(records_dir, name, t["trial"])
+            runs.append(_recorded_run(records[t["trial"]], path, episodes, seed))
+            used.add(t["trial"])
+    order = list(TIER_OF)  # records without a sweep dir: seed-major, tiers in registration order, as a grid runs
+    rest = sorted((r for k, r in records.items() if k not in used),
+                  key=lambda r: (r["run"]["seed"], order.index(r["run"]["env"]) if r["run"]["env"] in order else 0,
+                                 r["trial"]))
+    for rec in rest:
+        runs.append(_recorded_run(rec, rr.record_path(records_dir, name, rec["trial"]), episodes, seed))
+        episodes, seed = runs[-1]["episodes"], runs[-1]["eval_seed"]
     return runs
 
 
@@ -258,13 +300,32 @@ def robustness(runs: list[dict[str, Any]], severities: list[float], episodes: in
                      for s in severities]
             curves.append(_curve(name, "-", tier, severities, per_s, normalized, reps, seed))
         for label, trained, rs in sources:
-            chosen = sorted(rs, key=lambda r: r["seed"])[:max_runs]
-            specs = [parse_agents(f"{r['algo']}={r['model']}")[0] for r in chosen]
-            per_s = [np.array([_severity_score(spec, env_id, s, episodes, seed, normalized, cache_dir)
-                               for spec in specs])
+            # a recorded run (its model gone) plays no new point: it counts where its record has them all
+            able = [r for r in sorted(rs, key=lambda r: r["seed"]) if Path(r["model"]).is_file()
+                    or all(rr.robustness_point(r, env_id, s, episodes, seed) is not None for s in severities)]
+            chosen = able[:max_runs]
+            if not chosen:
+                continue
+            per_s = [np.array([_run_severity_score(r, env_id, s, episodes, seed, normalized, cache_dir)
+                               for r in chosen])
                      for s in severities]
-            curves.append(_curve(label, trained, tier, severities, per_s, normalized, reps, seed))
+            curve = _curve(label, trained, tier, severities, per_s, normalized, reps, seed)
+            curve["seeds"] = [r["seed"] for r in chosen]
+            curves.append(curve)
     return curves
+
+
+def _run_severity_score(run: dict[str, Any], env_id: str, severity: float, episodes: int, seed: int,
+                        normalized: bool, cache_dir: Path | None) -> float:
+    """A run's robustness point: played where its model is here (and noted on the run for its record), else
+    its record's."""
+    point = rr.robustness_point(run, env_id, severity, episodes, seed)
+    if not Path(run["model"]).is_file():
+        return point["score"]
+    (spec,) = parse_agents(f"{run['algo']}={run['model']}")
+    score = _severity_score(spec, env_id, severity, episodes, seed, normalized, cache_dir)
+    rr.add_robustness_point(run, env_id, severity, episodes, seed, score)
+    return score
 
 
 def _trained_on(tier: str, run: dict[str, Any]) -> str:
@@ -318,14 +379,15 @@ def plot_robustness(curves: list[dict[str, Any]], path: Path) -> None:
 def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int | None = None,
                   reps: int = 5000, severities: list[float] | None = None,
                   robustness_episodes: int = 100, robustness_runs: int | None = None,
-                  cache_dir: Path | None = None) -> dict[str, Any]:
+                  cache_dir: Path | None = None, records_dir: Path | None = None) -> dict[str, Any]:
     """The benchmark's results from these sweep dirs (module doc); ``cache_dir``: reuse and store each
-    evaluation's row there (`pipeline.eval_cache`; None evaluates everything)."""
+    evaluation's row there (`pipeline.eval_cache`; None evaluates everything); ``records_dir``: the run
+    records (`pipeline.run_records`) that stand for trials whose dirs are not here (None: trial dirs only)."""
     if not sweep_dirs:
         raise ConfigError("--benchmark needs at least one sweep dir")
     runs: list[dict[str, Any]] = []
     for d in sweep_dirs:
-        runs += _run_rows(Path(d), episodes, seed, cache_dir)
+        runs += _run_rows(Path(d), episodes, seed, cache_dir, records_dir)
     if not runs:
         raise ConfigError(f"no finished trials in {', '.join(str(d) for d in sweep_dirs)}")
     # one row per (env, world, sweep, configuration); references per (env, world): the same episodes
@@ -354,14 +416,36 @@ def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int
                              "verdict": verdict(row, refs["classical"])})
     curves = (robustness(runs, severities, robustness_episodes, runs[0]["eval_seed"], reps, robustness_runs,
                          cache_dir) if severities else [])
-    learning = [c for c in (learning_curves(label, group, reps) for label, group in labelled) if c is not None]
+    recovered = rr.recovered_curves(records_dir)
+    learning = [c for c in (rr.fuller_curve(learning_curves(label, group, reps),
+                                            rr.recovered_curve(recovered, label, group[0]["env"]))
+                            for label, group in labelled) if c is not None]
+    code = code_identity()
+    recorded = [r for r in runs if r["source"] == "record"]
     return {"episodes": runs[0]["episodes"], "eval_seed": runs[0]["eval_seed"], "bootstrap_reps": reps,
             "learning_curves": learning,
             "sweeps": [str(d) for d in sweep_dirs], "rows": rows, "verdicts": verdicts, "runs": runs,
             "robustness": curves, "robustness_episodes": robustness_episodes if curves else None,
             "robustness_runs": robustness_runs if curves else None,
             "total_env_steps": int(sum(r["env_steps"] for r in runs)),
-            "total_wall_clock_s": round(sum(r["wall_clock_s"] for r in runs), 1)}
+            "total_wall_clock_s": round(sum(r["wall_clock_s"] for r in runs), 1),
+            "records": {"dir": None if records_dir is None else _shown(records_dir), "recorded_runs": len(recorded),
+                        "evaluated_under_other_code": sum(not rr.same_code(r["recorded_code"], code)
+                                                          for r in recorded)},
+            "code": code}
+
+
+def _shown(path: Path) -> str:
+    """A path as results show it: relative to the repository where it lies inside."""
+    p = Path(path).resolve()
+    return p.relative_to(REPO_ROOT).as_posix() if p.is_relative_to(REPO_ROOT) else str(path)
+
+
+def write_run_records(results: dict[str, Any], records_dir: Path) -> list[Path]:
+    """A record (`pipeline.run_records`) of every run evaluated from its trial dir this time, written or
+    rewritten; a recorded run's record is left as it stands."""
+    return [rr.write_record(records_dir, rr.make_record(r, results["code"], r["trial"], "trial"))
+            for r in results["runs"] if r["source"] == "trial"]
 
 
 CURVE_POINTS = 40  # env-step grid of a learning curve
@@ -369,13 +453,12 @@ CURVE_POINTS = 40  # env-step grid of a learning curve
 
 def learning_curves(label: str, runs: list[dict[str, Any]], reps: int = 5000) -> dict[str, Any] | None:
     """A configuration's learning curve on one tier: each run's training capture rate (TensorBoard's
-    charts/capture_rate: the training envs' finished episodes, stochastic policy) interpolated onto a common
+    charts/capture_rate: the training envs' finished episodes, stochastic policy; a recorded run's from its
+    record, and none for a run recovered without one) interpolated onto a common
     env-step grid (from the latest first logged step to the earliest last one: no run is extrapolated), the
     IQM over runs with a 95 % stratified bootstrap interval at each point; the wall-clock axis maps the steps
     at the runs' mean training speed (wall-clock over env steps, averaged over the runs)."""
-    from .evaluation import learning_curve
-
-    curves = [(r, learning_curve(Path(r["model"]))) for r in runs]
+    curves = [(r, rr.curve_arrays(r.get("learning_curve"))) for r in runs]
     curves = [(r, c) for r, c in curves if c is not None and len(c[0]) > 1]
     if not curves:
         return None
@@ -436,6 +519,17 @@ def _robustness_flags(results: dict[str, Any]) -> str:
     return flags
 
 
+def _records_line(results: dict[str, Any]) -> str:
+    rec = results.get("records") or {}
+    n = rec.get("recorded_runs") or 0
+    if not n:
+        return ""
+    other = rec.get("evaluated_under_other_code") or 0
+    return (f" {n} of the {len(results['runs'])} runs count from their run records in `{rec['dir']}` (trained "
+            "on another machine or in an earlier session: their trial dirs, and models, are not here)"
+            + (f"; {other} of them were evaluated under other code than these results'" if other else "") + ".")
+
+
 def markdown(results: dict[str, Any]) -> str:
     lines = ["# Benchmark results", "",
              f"{results['episodes']} held-out episodes per agent and tier (seeds {results['eval_seed']}+, the same "
@@ -444,7 +538,7 @@ def markdown(results: dict[str, Any]) -> str:
              f"seeds, 95 % stratified bootstrap intervals ({results['bootstrap_reps']} resamples); P(> classical): "
              "the share of runs beating the tier's best classical hunter (ties half). References: one "
              "deterministic agent, 95 % bootstrap over episodes. Generated by `python evaluate.py --benchmark "
-             + " ".join(results["sweeps"]) + _robustness_flags(results) + "`.", "",
+             + " ".join(results["sweeps"]) + _robustness_flags(results) + "`." + _records_line(results), "",
              "| tier | severity | agent | seeds | score | normalized | capture rate | P(> classical) | "
              "1st catch (s) | energy (J) | env steps / run | wall-clock / run (s) |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
@@ -490,8 +584,12 @@ def markdown(results: dict[str, Any]) -> str:
         for c in results["learning_curves"]:
             n = len(c["iqm"])
             at = [c["iqm"][min(n - 1, round(f * (n - 1)))] for f in (0.25, 0.5, 1.0)]
-            lines.append(f"| {TIER_OF[c['env']]} | {c['agent']} | {c['runs']} | {at[0]:.3f} | {at[1]:.3f} | "
+            runs = f"{c['runs']}" + (" (recovered)" if c.get("recovered") else "")
+            lines.append(f"| {TIER_OF[c['env']]} | {c['agent']} | {runs} | {at[0]:.3f} | {at[1]:.3f} | "
                          f"{at[2]:.3f} | {c['wall_clock_h'][-1]:.2f} |")
+        sources = sorted({c["recovered"] for c in results["learning_curves"] if c.get("recovered")})
+        if sources:
+            lines += ["", "Recovered: " + "; ".join(sources) + "."]
         lines += ["", "![learning curves](learning_curves.png)"]
     if results.get("reference_checks"):
         lines += ["", "## Reference models on other held-out episodes", "",
@@ -580,6 +678,20 @@ def _export_config(src: Path, dst: Path) -> None:
     dst.write_text(text)
 
 
+def _exported_from(dst: Path, run: dict[str, Any]) -> bool:
+    """Whether the model at ``dst`` is this run's earlier export: its config names the run's sweep,
+    configuration, env and seed."""
+    import yaml
+
+    cfg_file = dst.with_name(dst.stem + ".config.yaml")
+    if not (dst.is_file() and cfg_file.is_file()):
+        return False
+    cfg = yaml.safe_load(cfg_file.read_text()) or {}
+    sweep = cfg.get("sweep") or {}
+    return (cfg.get("env"), cfg.get("seed"), sweep.get("name"), sweep.get("configuration")) == \
+        (run["env"], run["seed"], run["sweep"], run["configuration"])
+
+
 def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds: int = 1) -> list[Path]:
     """Copy each learned row's median-seed run into ``models_dir`` as ``<configuration>-<tier>.zip`` (its
     label's, with ``-severity<s>`` off a ladder tier's default) with its VecNormalize statistics, config and
@@ -587,7 +699,9 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
     and note it in the row (reference_model, reference_seed). A model of the same name there is replaced
     whole (zip, statistics, config, logs: nothing of the old one stays beside the new); two rows that would
     share a name are a ConfigError. Rows with fewer than ``min_seeds`` runs are left out (a grid still
-    filling: its median seed would move, and each export is a committed binary)."""
+    filling: its median seed would move, and each export is a committed binary). Where the median run is a
+    recorded one (its trial dir, and model, gone): its earlier export in ``models_dir`` stands if there is
+    one, else the run here nearest to it in score is exported, else none; ``reference_note`` says which."""
     import shutil
 
     models_dir = Path(models_dir)
@@ -601,13 +715,28 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
         runs = [r for r in results["runs"] if r["env"] == row["env"] and r["configuration"] == row["configuration"]
                 and r["sweep"] == row["sweep"] and r["world_kwargs"] == row["world_kwargs"]]
         pick = median_run(runs)
-        src = Path(pick["model"])
         name = f"{row['agent'].replace('/', '-')}-{TIER_OF[row['env']]}"
         if row["severity"] is not None and row["severity"] != DEFAULT_SEVERITY:
             name += f"-severity{row['severity']:g}"
         dst = models_dir / f"{name}.zip"
         if dst in written:
             raise ConfigError(f"--export-models: two rows would both be {dst} (rename a configuration)")
+        if not Path(pick["model"]).is_file():  # a recorded run: its model went with its trial dir
+            if _exported_from(dst, pick):  # ... but was exported before: the committed copy stands
+                row.update(reference_model=str(dst), reference_seed=pick["seed"],
+                           reference_score=pick["score_value"], reference_score_ci95=pick["score_ci95"])
+                written.append(dst)
+                continue
+            present = [r for r in runs if Path(r["model"]).is_file()]
+            if not present:
+                row["reference_note"] = (f"the median seed {pick['seed']}'s model is not kept (a recorded run) and "
+                                         "no run of this row is here: nothing exported")
+                continue
+            near = min(present, key=lambda r: (abs(r["score_value"] - pick["score_value"]), r["seed"]))
+            row["reference_note"] = (f"seed {near['seed']}: of the runs here, the nearest to the median seed "
+                                     f"{pick['seed']}, whose model is not kept (a recorded run)")
+            pick = near
+        src = Path(pick["model"])
         for old in (dst, models_dir / f"{name}.vecnormalize.pkl", models_dir / f"{name}.config.yaml"):
             old.unlink(missing_ok=True)
         shutil.rmtree(models_dir / f"{name}.tb", ignore_errors=True)
@@ -658,7 +787,8 @@ def verify_reference_models(results: dict[str, Any], seed: int, episodes: int | 
 
 def write_results(results: dict[str, Any], out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    (out / "benchmark.json").write_text(json.dumps(results, indent=2))
+    public = {**results, "runs": [rr.public_run(r) for r in results["runs"]]}
+    (out / "benchmark.json").write_text(json.dumps(public, indent=2))
     (out / "benchmark.md").write_text(markdown(results))
     plot_profile(results, out / "benchmark_profile.png")
     if results.get("robustness"):

@@ -5,7 +5,10 @@ model.zip), so ``train.py --resume`` and ``evaluate.py`` work on it directly. A 
 or its worker process dies) is retried up to ``max_failures`` times by Tune; every attempt resumes from the
 trial's latest checkpoint. Each attempt is logged in the trial's ``attempts.jsonl``; ``sweep_results.json``
 reports every trial's status, attempts and errors. Running the same sweep again skips finished trials and
-resumes the rest. On a multi-node cluster the sweep dir must be on storage every node sees (NFS).
+resumes the rest. A trial with a run record (`pipeline.run_records`: ``results/runs/<sweep>/<trial>.json``,
+committed, written by ``evaluate.py --benchmark``) finished on another machine or in an earlier session: it is
+skipped too (status ``recorded``), if the sweep still gives it the settings it trained with. On a multi-node
+cluster the sweep dir must be on storage every node sees (NFS).
 """
 
 from __future__ import annotations
@@ -129,12 +132,15 @@ def _check_sweep_dir(sweep: Sweep, sweep_dir: Path) -> None:
 
 
 def write_results(sweep: Sweep, sweep_dir: Path, tune_errors: dict[str, str],
-                  interrupted: list[str] | None = None) -> dict[str, Any]:
-    """sweep_results.json: a trial is failed only when Tune gave up on it (errors after every retry)."""
+                  interrupted: list[str] | None = None, recorded: set[str] | frozenset = frozenset()) -> dict[str, Any]:
+    """sweep_results.json: a trial is failed only when Tune gave up on it (errors after every retry);
+    ``recorded``: the trials that finished elsewhere (their run records), unless their dir here is done."""
     rows = []
     for trial in sweep.trials:
         run_dir = sweep.trial_dir(sweep_dir, trial)
         st = trial_status(run_dir)
+        if trial.name in recorded and st["status"] != "done":
+            st["status"] = "recorded"
         if trial.name in tune_errors and st["status"] != "done":
             st["status"] = "failed"
             st["final_error"] = tune_errors[trial.name]
@@ -143,6 +149,7 @@ def write_results(sweep: Sweep, sweep_dir: Path, tune_errors: dict[str, str],
                      "timesteps": trial.cfg["timesteps"], **st})
     summary = {"sweep": sweep.name, "trials": rows, "evaluation": sweep.evaluation,
                "done": sum(r["status"] == "done" for r in rows),
+               "recorded": sum(r["status"] == "recorded" for r in rows),
                "failed": [r["trial"] for r in rows if r["status"] == "failed"],
                "interrupted": list(interrupted or [])}
     tmp = sweep_dir / f".{RESULTS}.tmp"  # a reader (evaluate.py) never sees half a file
@@ -156,21 +163,35 @@ def _too_big(cpus_per_trial: float, have: float) -> str:
             "raise --num-cpus")
 
 
-def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpus: int | None = None,
-              verbose: int = 1) -> dict[str, Any]:
-    """Run every unfinished trial of ``sweep`` on Ray Tune; returns (and writes) ``sweep_results.json``."""
-    try:
-        import ray
-        from ray import tune
-    except ImportError as exc:
-        raise ConfigError("--sweep needs Ray Tune: pip install -e '.[sweep]'") from exc
+def recorded_trials(sweep: Sweep, records_dir: Path | None) -> set[str]:
+    """The sweep's trials with a run record in ``records_dir``; a record of settings the sweep no longer
+    gives its trial is a ConfigError (it would stand for a run these settings never trained)."""
+    from . import run_records as rr
 
+    records = rr.read_records(records_dir, sweep.name)
+    for trial in sweep.trials:
+        if trial.name in records:
+            rr.check_config(records[trial.name], trial.cfg, rr.record_path(records_dir, sweep.name, trial.name))
+    return {t.name for t in sweep.trials if t.name in records}
+
+
+def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpus: int | None = None,
+              verbose: int = 1, records_dir: Path | None = None) -> dict[str, Any]:
+    """Run every unfinished trial of ``sweep`` on Ray Tune; returns (and writes) ``sweep_results.json``.
+    ``records_dir``: trials with a run record there finished elsewhere and are skipped (None: none are)."""
     sweep_dir = Path(sweep_dir).resolve()
+    recorded = recorded_trials(sweep, records_dir)  # (before anything is written: a refused record leaves no dir)
     _check_sweep_dir(sweep, sweep_dir)
-    todo = [t for t in sweep.trials if trial_status(sweep.trial_dir(sweep_dir, t))["status"] != "done"]
+    todo = [t for t in sweep.trials if trial_status(sweep.trial_dir(sweep_dir, t))["status"] != "done"
+            and t.name not in recorded]
     tune_errors: dict[str, str] = {}
-    write_results(sweep, sweep_dir, tune_errors)  # the trial list exists from the start, even if the driver dies
+    write_results(sweep, sweep_dir, tune_errors, recorded=recorded)  # the trial list, even if the driver dies
     if todo:
+        try:  # (only with work to do: a finished or recorded grid needs no Ray)
+            import ray
+            from ray import tune
+        except ImportError as exc:
+            raise ConfigError("--sweep needs Ray Tune: pip install -e '.[sweep]'") from exc
         os.environ.setdefault("RAY_CHDIR_TO_TRIAL_DIR", "0")  # trials use absolute paths; keep the cwd
         started_here = not ray.is_initialized()
         if started_here and address is None and num_cpus is not None and sweep.cpus_per_trial > num_cpus:
@@ -224,4 +245,4 @@ def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpu
             interrupted.append(t.name)
             if st["attempts"] and st["attempts"][-1]["outcome"] == "lost":
                 log_event(run_dir, "interrupted", error="the sweep was stopped before this trial finished")
-    return write_results(sweep, sweep_dir, tune_errors, interrupted)
+    return write_results(sweep, sweep_dir, tune_errors, interrupted, recorded)

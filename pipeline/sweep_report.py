@@ -82,6 +82,7 @@ def evaluate_sweep(sweep_dir: Path, episodes: int | None = None, seed: int | Non
                    for t in trials if t["status"] == "failed"],
         "unfinished": [{"trial": t["trial"], "status": t["status"], "attempts": len(t["attempts"])}
                        for t in trials if t["status"] in ("pending", "unfinished")],
+        "recorded": [t["trial"] for t in trials if t["status"] == "recorded"],
         "retried": [{"trial": t["trial"], "attempts": len(t["attempts"]),
                      "lost": [a["error"] for a in t["attempts"][:-1] if a["outcome"] in FAILED_OUTCOMES]}
                     for t in trials if t["retries"]],

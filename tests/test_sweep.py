@@ -494,6 +494,16 @@ def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_
     assert curve["env_steps"] == sorted(curve["env_steps"]) and curve["wall_clock_h"][-1] > 0
     assert all(lo <= v <= hi for v, (lo, hi) in zip(curve["iqm"], curve["ci95"], strict=True))
     assert (tmp_path / "learning_curves.png").stat().st_size > 1000 and "## Learning curves" in md
+    # each finished run left its record beside the results; the records alone give the same results once the
+    # trial dirs are gone (a fresh machine), without one evaluation of a run
+    records = tmp_path / "runs"
+    names = sorted(p.stem for p in (records / "tiny").glob("*.json"))
+    assert names == [f"ppo-AmphibianHuntEasy-v1-s{s}" for s in (0, 1)]
+    alone = build_results([tmp_path / "gone" / "tiny"], episodes=3, cache_dir=cache, records_dir=records)
+    assert [r["agent"] for r in alone["rows"]] == list(rows) and alone["records"]["recorded_runs"] == 2
+    for key in ("per_seed_score", "score_ci95", "probability_of_improvement", "env_steps", "wall_clock_s"):
+        assert alone["rows"][-1][key] == results["rows"][-1][key], key
+    assert alone["learning_curves"][0]["iqm"] == curve["iqm"] and alone["verdicts"] == results["verdicts"]
     for bad in (["--benchmark", str(tmp_path / "nope")],
                 ["--benchmark", str(killed_sweep["out"]), "--agents", "servo"],
                 ["--benchmark", str(killed_sweep["out"]), "--robustness", "0,2"],
