@@ -205,7 +205,8 @@ def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpu
             except ray.exceptions.AuthenticationError as exc:
                 raise ConfigError(f"Ray at --address {address!r} wants its auth token: set RAY_AUTH_MODE=token "
                                   "and the cluster's token (~/.ray/auth_token or RAY_AUTH_TOKEN)") from exc
-            except (ConnectionError, ValueError, RuntimeError) as exc:
+            except Exception as exc:  # Ray raises a bare Exception when its node times out starting (an
+                # overloaded machine): one line, not its traceback
                 first = (str(exc).splitlines() or [type(exc).__name__])[0]
                 where = f"reach Ray at --address {address!r}" if address else "start a local Ray instance"
                 raise ConfigError(f"cannot {where}: {first}") from exc

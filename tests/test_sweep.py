@@ -16,7 +16,9 @@ from agents.errors import ConfigError
 from pipeline.sweep_spec import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
-pytestmark = pytest.mark.xdist_group("sweep")  # one worker builds the module's sweep once
+# the tests of the module's one sweep run on one worker, which builds it once (`make test`'s --dist loadgroup);
+# the other Ray tests spread over the workers
+on_the_sweep = pytest.mark.xdist_group("sweep")
 
 TINY = {
     "name": "tiny",
@@ -61,6 +63,7 @@ def killed_sweep(tmp_path_factory):
     return {"spec": spec, "out": out, "rc": proc.returncode, "output": output, "killed": killed}
 
 
+@on_the_sweep
 def test_a_killed_trial_is_retried_from_its_checkpoint_and_the_sweep_finishes(killed_sweep):
     assert killed_sweep["killed"] is not None, "the trial finished before a checkpoint appeared"
     assert killed_sweep["rc"] == 0, killed_sweep["output"][-3000:]
@@ -86,6 +89,7 @@ def test_a_killed_trial_is_retried_from_its_checkpoint_and_the_sweep_finishes(ki
     assert len(list((killed_sweep["out"] / killed["run_dir"]).glob("tb/*"))) == 1
 
 
+@on_the_sweep
 def test_sweep_results_reach_the_report_across_seeds(killed_sweep, tmp_path):
     out = cli("evaluate.py", "--sweep", str(killed_sweep["out"]), "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
@@ -110,6 +114,7 @@ def test_sweep_results_reach_the_report_across_seeds(killed_sweep, tmp_path):
     assert "retried ppo-AmphibianHuntEasy-v1-s0" in md and (tmp_path / "sweep_iqm.png").stat().st_size > 1000
 
 
+@on_the_sweep
 def test_running_a_finished_sweep_again_starts_nothing(killed_sweep):
     before = (killed_sweep["out"] / "trials" / KILLED / "attempts.jsonl").read_text()
     t0 = time.time()
@@ -414,6 +419,7 @@ def test_ctrl_c_stops_the_sweep_and_the_same_command_resumes_it(tmp_path):
     assert st["status"] == "done" and st["attempts"][1]["resumed_from"] is not None  # continued, not restarted
 
 
+@on_the_sweep
 def test_the_report_counts_a_trial_finished_after_the_sweep_recorded_it(killed_sweep, tmp_path):
     import shutil
 
@@ -431,6 +437,7 @@ def test_the_report_counts_a_trial_finished_after_the_sweep_recorded_it(killed_s
     assert [r["trial"] for r in report["retried"]] == [KILLED]
 
 
+@on_the_sweep
 def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_sweep, tmp_path, capsys,
                                                                           monkeypatch):
     cache = tmp_path / "cache"
