@@ -79,7 +79,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--num-cpus", type=int, default=None, help="with --sweep, local Ray: CPUs to use (default all)")
     ap.add_argument("--records", default=None, metavar="DIR",
                     help="with --sweep: trials with a run record here finished elsewhere and are skipped (default "
-                         "results/runs, what evaluate.py --benchmark writes and git keeps)")
+                         "results/runs, where evaluate.py --benchmark --out results writes them and git keeps them)")
     ap.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE",
                     help="override a hyperparameter (YAML value)")
     return ap.parse_args(argv)
@@ -102,9 +102,7 @@ def run_sweep_cli(args: argparse.Namespace) -> int:
         raise ConfigError(f"--num-cpus must be >= 1, got {args.num_cpus}")
     sweep = load_sweep(args.sweep)
     sweep_dir = Path(args.run_dir or f"runs/sweeps/{sweep.name}")
-    from pipeline.run_records import DEFAULT_DIR
-
-    records = Path(args.records) if args.records is not None else DEFAULT_DIR
+    records = Path(args.records if args.records is not None else "results/runs")  # (evaluate.py's default)
     if records.exists() and not records.is_dir():
         raise ConfigError(f"--records {records} is a file, not a folder")
     summary = run_sweep(sweep, sweep_dir, address=args.address, num_cpus=args.num_cpus,

@@ -184,8 +184,7 @@ def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None, cache_dir
     runs, used = [], set()
     for t in summary["trials"] if summary else []:
         run_dir = sweep_dir / t["run_dir"]
-        if (run_dir / "model.zip").is_file() and t["status"] != "done":
-            t = {**t, **trial_status(run_dir)}
+        t = {**t, **trial_status(run_dir)}  # the run dir is the truth (finished since, or deleted since)
         if t["status"] == "done":
             runs.append(_trial_run(t, name, run_dir, episodes, seed, cache_dir))
             used.add(t["trial"])
@@ -193,11 +192,18 @@ def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None, cache_dir
             path = rr.record_path(records_dir, name, t["trial"])
             runs.append(_recorded_run(records[t["trial"]], path, episodes, seed))
             used.add(t["trial"])
-    order = list(TIER_OF)  # records without a sweep dir: seed-major, tiers in registration order, as a grid runs
-    rest = sorted((r for k, r in records.items() if k not in used),
-                  key=lambda r: (r["run"]["seed"], order.index(r["run"]["env"]) if r["run"]["env"] in order else 0,
-                                 r["trial"]))
-    for rec in rest:
+    if summary is not None:  # the sweep's trials are the summary's: a record of none of them is not its run
+        stray = sorted(k for k in records if k not in used and k not in {t["trial"] for t in summary["trials"]})
+        if stray:
+            raise ConfigError(f"run records {', '.join(stray[:3])}{' ...' if len(stray) > 3 else ''} in "
+                              f"{records_dir / name} are of no trial of sweep {name!r} now; remove them (git rm), "
+                              "or restore the sweep file's grid")
+        return runs
+    # no sweep dir: the records alone, seed-major and the tiers in registration order (with a sweep dir, its
+    # summary gives the grid's own order)
+    order = list(TIER_OF)
+    for rec in sorted(records.values(), key=lambda r: (r["run"]["seed"], order.index(r["run"]["env"])
+                                                       if r["run"]["env"] in order else 0, r["trial"])):
         runs.append(_recorded_run(rec, rr.record_path(records_dir, name, rec["trial"]), episodes, seed))
         episodes, seed = runs[-1]["episodes"], runs[-1]["eval_seed"]
     return runs
@@ -301,7 +307,7 @@ def robustness(runs: list[dict[str, Any]], severities: list[float], episodes: in
             curves.append(_curve(name, "-", tier, severities, per_s, normalized, reps, seed))
         for label, trained, rs in sources:
             # a recorded run (its model gone) plays no new point: it counts where its record has them all
-            able = [r for r in sorted(rs, key=lambda r: r["seed"]) if Path(r["model"]).is_file()
+            able = [r for r in sorted(rs, key=lambda r: r["seed"]) if has_model(r)
                     or all(rr.robustness_point(r, env_id, s, episodes, seed) is not None for s in severities)]
             chosen = able[:max_runs]
             if not chosen:
@@ -315,12 +321,18 @@ def robustness(runs: list[dict[str, Any]], severities: list[float], episodes: in
     return curves
 
 
+def has_model(run: dict[str, Any]) -> bool:
+    """Whether a run's model is here to play: a recorded run's never is (a file at the path its trial dir had
+    is some other run's, or an unfinished one's)."""
+    return run.get("source", "trial") != "record" and Path(run["model"]).is_file()
+
+
 def _run_severity_score(run: dict[str, Any], env_id: str, severity: float, episodes: int, seed: int,
                         normalized: bool, cache_dir: Path | None) -> float:
     """A run's robustness point: played where its model is here (and noted on the run for its record), else
     its record's."""
     point = rr.robustness_point(run, env_id, severity, episodes, seed)
-    if not Path(run["model"]).is_file():
+    if not has_model(run):
         return point["score"]
     (spec,) = parse_agents(f"{run['algo']}={run['model']}")
     score = _severity_score(spec, env_id, severity, episodes, seed, normalized, cache_dir)
@@ -390,6 +402,10 @@ def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int
         runs += _run_rows(Path(d), episodes, seed, cache_dir, records_dir)
     if not runs:
         raise ConfigError(f"no finished trials in {', '.join(str(d) for d in sweep_dirs)}")
+    evaluations = {(r["episodes"], r["eval_seed"]) for r in runs}
+    if len(evaluations) > 1:  # one table compares the same episodes
+        raise ConfigError(f"the sweeps' runs were evaluated on different episodes ({sorted(evaluations)} as "
+                          "(episodes, first seed)); give --episodes and --seed, or regenerate them apart")
     # one row per (env, world, sweep, configuration); references per (env, world): the same episodes
     groups: dict[tuple[str, str, str, str], list[dict[str, Any]]] = defaultdict(list)
     for r in runs:
@@ -429,23 +445,24 @@ def build_results(sweep_dirs: list[Path], episodes: int | None = None, seed: int
             "robustness_runs": robustness_runs if curves else None,
             "total_env_steps": int(sum(r["env_steps"] for r in runs)),
             "total_wall_clock_s": round(sum(r["wall_clock_s"] for r in runs), 1),
-            "records": {"dir": None if records_dir is None else _shown(records_dir), "recorded_runs": len(recorded),
+            "records": {"dir": None if records_dir is None else rr.portable_path(records_dir),
+                        "recorded_runs": len(recorded),
                         "evaluated_under_other_code": sum(not rr.same_code(r["recorded_code"], code)
                                                           for r in recorded)},
             "code": code}
 
 
-def _shown(path: Path) -> str:
-    """A path as results show it: relative to the repository where it lies inside."""
-    p = Path(path).resolve()
-    return p.relative_to(REPO_ROOT).as_posix() if p.is_relative_to(REPO_ROOT) else str(path)
-
-
 def write_run_records(results: dict[str, Any], records_dir: Path) -> list[Path]:
     """A record (`pipeline.run_records`) of every run evaluated from its trial dir this time, written or
-    rewritten; a recorded run's record is left as it stands."""
-    return [rr.write_record(records_dir, rr.make_record(r, results["code"], r["trial"], "trial"))
-            for r in results["runs"] if r["source"] == "trial"]
+    rewritten (keeping the robustness points, and the learning curve, that its earlier record of the same run
+    and code holds and this evaluation did not redo); a recorded run's record is left as it stands."""
+    written = []
+    for r in results["runs"]:
+        if r["source"] == "trial":
+            old = rr.read_records(records_dir, r["sweep"]).get(r["trial"])
+            new = rr.make_record(r, results["code"], r["trial"], "trial")
+            written.append(rr.write_record(records_dir, rr.merged(new, old)))
+    return written
 
 
 CURVE_POINTS = 40  # env-step grid of a learning curve
@@ -670,11 +687,8 @@ def _export_config(src: Path, dst: Path) -> None:
 
     text = src.read_text()
     cfg = yaml.safe_load(text)
-    if isinstance(cfg, dict) and isinstance(cfg.get("config_file"), str) and Path(cfg["config_file"]).is_absolute():
-        path = Path(cfg["config_file"]).resolve()
-        if path.is_relative_to(REPO_ROOT):
-            cfg["config_file"] = path.relative_to(REPO_ROOT).as_posix()
-            text = yaml.safe_dump(cfg, sort_keys=False)
+    if isinstance(cfg, dict) and rr.portable_config(cfg) != cfg:
+        text = yaml.safe_dump(rr.portable_config(cfg), sort_keys=False)
     dst.write_text(text)
 
 
@@ -721,16 +735,17 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
         dst = models_dir / f"{name}.zip"
         if dst in written:
             raise ConfigError(f"--export-models: two rows would both be {dst} (rename a configuration)")
-        if not Path(pick["model"]).is_file():  # a recorded run: its model went with its trial dir
+        if not has_model(pick):  # a recorded run: its model went with its trial dir
             if _exported_from(dst, pick):  # ... but was exported before: the committed copy stands
                 row.update(reference_model=str(dst), reference_seed=pick["seed"],
                            reference_score=pick["score_value"], reference_score_ci95=pick["score_ci95"])
                 written.append(dst)
                 continue
-            present = [r for r in runs if Path(r["model"]).is_file()]
+            present = [r for r in runs if has_model(r)]
             if not present:
                 row["reference_note"] = (f"the median seed {pick['seed']}'s model is not kept (a recorded run) and "
-                                         "no run of this row is here: nothing exported")
+                                         "no run of this row is here: nothing exported"
+                                         + (f"; {dst}, another run's export, stays" if dst.is_file() else ""))
                 continue
             near = min(present, key=lambda r: (abs(r["score_value"] - pick["score_value"]), r["seed"]))
             row["reference_note"] = (f"seed {near['seed']}: of the runs here, the nearest to the median seed "

@@ -82,11 +82,26 @@ def code_identity() -> dict[str, Any]:
             versions[name] = metadata.version(name.replace("_", "-"))
         except metadata.PackageNotFoundError:
             versions[name] = None
+    return {"row_version": ROW_VERSION, "packages": versions, "files": files_digest()}
+
+
+def files_digest(commit: str | None = None) -> str:
+    """One sha256 over `code_sources` (each by its path in the repository and the sha256 of its bytes): of the
+    working tree, or of a git ``commit``'s versions of the same files (what a recovered run record was
+    evaluated on)."""
+    import subprocess
+
     files = hashlib.sha256()
     for f in code_sources():
         name = f.relative_to(ROOT) if f.is_relative_to(ROOT) else f  # (a clone elsewhere keeps its keys)
-        files.update(f"{name}:{_file_digest(f)}\n".encode())
-    return {"row_version": ROW_VERSION, "packages": versions, "files": files.hexdigest()}
+        if commit is None:
+            digest = _file_digest(f)
+        else:
+            shown = subprocess.run(["git", "show", f"{commit}:{Path(name).as_posix()}"], cwd=ROOT,
+                                   capture_output=True)
+            digest = hashlib.sha256(shown.stdout).hexdigest() if shown.returncode == 0 else "absent"
+        files.update(f"{name}:{digest}\n".encode())
+    return files.hexdigest()
 
 
 def effective_kwargs(spec: AgentSpec, env_id: str, env_kwargs: dict[str, Any] | None) -> dict[str, Any]:

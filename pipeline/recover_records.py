@@ -3,16 +3,19 @@
 Results written before run records existed (`pipeline.run_records`) list every run's evaluation row and, for
 the runs a robustness curve used, its points (``robustness[].per_run``, runs in seed order), but not its
 learning curve: each recovered record has ``learning_curve`` None, and the configurations' curves are kept
-whole in ``recovered_learning_curves.json``. A trial's settings are the ones its sweep file gives it now
-(checked unchanged by the caller: ``git diff`` of configs/).
+whole in ``recovered_learning_curves.json``. The results' ``--commit`` gives the rest: the code the runs were
+evaluated on (`pipeline.eval_cache.files_digest` of that commit's files, so a record of other code than
+today's says so), and the trials' settings, which are the ones their sweep files give them now only if
+configs/ is unchanged since that commit (checked: else an error).
 
-    python -m pipeline.recover_records results/benchmark.json --source "results of commit 9678c4e"
+    python -m pipeline.recover_records --commit 9678c4e     # -> results/runs/
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import subprocess
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -20,8 +23,8 @@ from typing import Any
 from envs.hunt.scenarios import SCENARIOS
 
 from . import run_records as rr
-from .eval_cache import code_identity
-from .sweep_spec import load_sweep
+from .eval_cache import ROW_VERSION, files_digest
+from .sweep_spec import load_sweep, trial_name
 
 SWEEPS = rr.ROOT / "configs" / "sweeps"
 
@@ -33,9 +36,17 @@ def _trained_env(tier: str, trained: str) -> str:
     return SCENARIOS[tier]["id"]
 
 
-def recover(results: dict[str, Any], source: str, sweeps_dir: Path = SWEEPS) -> tuple[list[dict], dict]:
-    """(records, recovered learning curves) from a results dict (module doc)."""
-    code = {**code_identity(), "packages": None}  # the files are checked unchanged; the packages are unknown
+def configs_unchanged_since(commit: str) -> bool:
+    return subprocess.run(["git", "diff", "--quiet", commit, "--", "configs"], cwd=rr.ROOT).returncode == 0
+
+
+def recover(results: dict[str, Any], commit: str, sweeps_dir: Path = SWEEPS) -> tuple[list[dict], dict]:
+    """(records, recovered learning curves) from a results dict committed at ``commit`` (module doc)."""
+    if not configs_unchanged_since(commit):
+        raise ValueError(f"configs/ changed since {commit}: the sweeps no longer give the trials the settings "
+                         "they trained with")
+    source = f"recovered from results/benchmark.json of commit {commit}"
+    code = {"row_version": ROW_VERSION, "files": files_digest(commit), "packages": None}  # (packages unknown)
     specs = {}
     by_group: dict[tuple[str, str], list[dict[str, Any]]] = defaultdict(list)
     for r in results["runs"]:
@@ -56,7 +67,7 @@ def recover(results: dict[str, Any], source: str, sweeps_dir: Path = SWEEPS) -> 
                                         "eval_seed": seed, "score": score})
     records = []
     for r in results["runs"]:
-        trial = f"{r['configuration']}-{r['env']}-s{r['seed']}"
+        trial = trial_name(r["configuration"], r["env"], r["seed"])
         if r["sweep"] not in specs:
             specs[r["sweep"]] = {t.name: t for t in load_sweep(Path(sweeps_dir) / f"{r['sweep']}.yaml").trials}
         if trial not in specs[r["sweep"]]:
@@ -71,11 +82,12 @@ def recover(results: dict[str, Any], source: str, sweeps_dir: Path = SWEEPS) -> 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("results", help="a benchmark.json")
-    ap.add_argument("--source", required=True, help="where the results came from (kept in every record)")
+    ap.add_argument("--commit", required=True, help="the commit whose results/benchmark.json to recover from")
     ap.add_argument("--records", default=str(rr.DEFAULT_DIR), help="records dir (default results/runs)")
     args = ap.parse_args(argv)
-    records, curves = recover(json.loads(Path(args.results).read_text()), args.source)
+    shown = subprocess.run(["git", "show", f"{args.commit}:results/benchmark.json"], cwd=rr.ROOT,
+                           capture_output=True, text=True, check=True)
+    records, curves = recover(json.loads(shown.stdout), args.commit)
     for rec in records:
         rr.write_record(Path(args.records), rec)
     (Path(args.records) / rr.RECOVERED_CURVES).write_text(json.dumps(curves, indent=1) + "\n")

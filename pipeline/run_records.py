@@ -56,8 +56,9 @@ def read_records(records_dir: Path | None, sweep: str) -> dict[str, dict[str, An
             raise ConfigError(f"run record {path} does not parse ({exc}); restore it from git") from exc
         if not isinstance(rec, dict) or rec.get("record_version") != RECORD_VERSION or "run" not in rec:
             raise ConfigError(f"run record {path} is not a version-{RECORD_VERSION} record")
-        if rec.get("trial") != path.stem:
-            raise ConfigError(f"run record {path} names trial {rec.get('trial')!r}, not {path.stem!r}")
+        if rec.get("trial") != path.stem or rec["run"].get("sweep") != sweep:
+            raise ConfigError(f"run record {path} is of trial {rec.get('trial')!r} of sweep "
+                              f"{rec['run'].get('sweep')!r}, not {path.stem!r} of {sweep!r}")
         out[path.stem] = rec
     return out
 
@@ -77,7 +78,7 @@ def thin_curve(steps: np.ndarray, values: np.ndarray, max_points: int = CURVE_MA
     index, the first and last always kept."""
     steps, values = np.asarray(steps), np.asarray(values)
     idx = np.unique(np.linspace(0, len(steps) - 1, min(len(steps), max_points)).round().astype(int))
-    return {"env_steps": [int(s) for s in steps[idx]], "capture_rate": [round(float(v), 4) for v in values[idx]]}
+    return {"env_steps": [int(s) for s in steps[idx]], "capture_rate": [float(v) for v in values[idx]]}
 
 
 def curve_arrays(curve: dict[str, list] | None) -> tuple[np.ndarray, np.ndarray] | None:
@@ -101,7 +102,7 @@ def add_robustness_point(run: dict[str, Any], env_id: str, severity: float, epis
     if robustness_point(run, env_id, severity, episodes, seed) is None:
         run.setdefault("robustness_points", []).append(
             {"env": env_id, "severity": float(severity), "episodes": episodes, "eval_seed": seed,
-             "score": None if score is None else round(float(score), 6)})
+             "score": None if score is None else float(score)})  # unrounded: a regeneration is exact
 
 
 RECORD_ONLY = ("learning_curve", "robustness_points", "config", "recorded_code")  # run keys kept out of the JSON
@@ -112,10 +113,34 @@ def public_run(run: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in run.items() if k not in RECORD_ONLY}
 
 
+def portable_path(path: str | Path) -> str:
+    """A path as a committed file names it: relative to the repository where it lies inside."""
+    p = Path(path).resolve()
+    return p.relative_to(ROOT).as_posix() if p.is_relative_to(ROOT) else str(path)
+
+
 def make_record(run: dict[str, Any], code: dict[str, Any], trial: str, source: str) -> dict[str, Any]:
+    row = {**public_run(run), "model": portable_path(run["model"])}
     return {"record_version": RECORD_VERSION, "trial": trial, "source": source, "code": code,
-            "config": run.get("config"), "run": public_run(run), "learning_curve": run.get("learning_curve"),
+            "config": run.get("config"), "run": row, "learning_curve": run.get("learning_curve"),
             "robustness": list(run.get("robustness_points") or [])}
+
+
+def merged(new: dict[str, Any], old: dict[str, Any] | None) -> dict[str, Any]:
+    """A trial's new record, keeping what its earlier record of the same run and code holds and this
+    evaluation did not redo: robustness points it did not play again, and its learning curve where the logs
+    gave none now."""
+    if old is None or not same_code(old.get("code"), new["code"]) or changed_keys(old.get("config") or {},
+                                                                                 new.get("config") or {}):
+        return new
+    played = {_point_key(p) for p in new["robustness"]}
+    kept = [p for p in old.get("robustness") or [] if _point_key(p) not in played]
+    return {**new, "robustness": new["robustness"] + kept,
+            "learning_curve": new["learning_curve"] or old.get("learning_curve")}
+
+
+def _point_key(p: dict[str, Any]) -> tuple:
+    return p["env"], float(p["severity"]), p["episodes"], p["eval_seed"]
 
 
 def run_from_record(rec: dict[str, Any]) -> dict[str, Any]:
@@ -130,8 +155,8 @@ def portable_config(cfg: dict[str, Any]) -> dict[str, Any]:
     """A trial's settings with its hyperparameter file's path relative to the repository (a trial holds the
     absolute path its workers read; a record must compare equal in a clone elsewhere)."""
     path = cfg.get("config_file")
-    if isinstance(path, str) and Path(path).is_absolute() and Path(path).resolve().is_relative_to(ROOT):
-        cfg = {**cfg, "config_file": Path(path).resolve().relative_to(ROOT).as_posix()}
+    if isinstance(path, str) and Path(path).is_absolute():
+        cfg = {**cfg, "config_file": portable_path(path)}
     return cfg
 
 
@@ -141,10 +166,16 @@ def same_code(a: dict[str, Any] | None, b: dict[str, Any]) -> bool:
     return bool(a) and (a.get("row_version"), a.get("files")) == (b.get("row_version"), b.get("files"))
 
 
+def changed_keys(old: dict[str, Any], new: dict[str, Any], ignore: tuple[str, ...] = ()) -> list[str]:
+    """The settings two trial configs differ in, sorted."""
+    return sorted(k for k in set(old) | set(new) if k not in ignore and old.get(k) != new.get(k))
+
+
 def check_config(rec: dict[str, Any], cfg: dict[str, Any], path: Path) -> None:
-    """A record stands for a trial only if the sweep still gives that trial the settings it trained with."""
-    old, cfg = rec.get("config") or {}, portable_config(cfg)
-    changed = sorted(k for k in set(old) | set(cfg) if old.get(k) != cfg.get(k))
+    """A record stands for a trial only if the sweep still gives that trial the settings it trained with
+    (its hyperparameters are in them, resolved: where their file lies is not a setting)."""
+    old = rec.get("config") or {}
+    changed = changed_keys(old, cfg, ignore=("config_file",))
     if changed:
         raise ConfigError(f"trial {rec['trial']} is recorded ({path}) with a different {changed[0]} "
                           f"({old.get(changed[0])!r}, now {cfg.get(changed[0])!r}); restore the settings it ran "

@@ -23,6 +23,7 @@ import yaml
 
 from agents.errors import ConfigError
 
+from .run_records import changed_keys
 from .sweep_spec import Sweep
 from .training import latest_checkpoint, log_event, read_events
 
@@ -122,7 +123,7 @@ def _check_sweep_dir(sweep: Sweep, sweep_dir: Path) -> None:
         cfg_file = sweep.trial_dir(sweep_dir, trial) / "config.yaml"
         if cfg_file.is_file():
             old_cfg = yaml.safe_load(cfg_file.read_text()) or {}
-            changed = sorted(k for k in set(old_cfg) | set(trial.cfg) if old_cfg.get(k) != trial.cfg.get(k))
+            changed = changed_keys(old_cfg, trial.cfg)
             if changed:
                 raise ConfigError(f"trial {trial.name} already ran with a different {changed[0]} "
                                   f"({old_cfg.get(changed[0])!r}, now {trial.cfg.get(changed[0])!r}); "
@@ -206,8 +207,8 @@ def run_sweep(sweep: Sweep, sweep_dir: Path, address: str | None = None, num_cpu
                 raise ConfigError(f"Ray at --address {address!r} wants its auth token: set RAY_AUTH_MODE=token "
                                   "and the cluster's token (~/.ray/auth_token or RAY_AUTH_TOKEN)") from exc
             except Exception as exc:  # Ray raises a bare Exception when its node times out starting (an
-                # overloaded machine): one line, not its traceback
-                first = (str(exc).splitlines() or [type(exc).__name__])[0]
+                # overloaded machine): one line, not its traceback, with the exception's type
+                first = f"{type(exc).__name__}: " + (str(exc).splitlines() or [""])[0]
                 where = f"reach Ray at --address {address!r}" if address else "start a local Ray instance"
                 raise ConfigError(f"cannot {where}: {first}") from exc
         try:

@@ -65,6 +65,11 @@ class Sweep:
         return Path(sweep_dir) / "trials" / trial.name
 
 
+def trial_name(configuration: str, env_id: str, seed: int) -> str:
+    """A trial's name, and its dir's: ``<configuration>-<env id>-s<seed>``."""
+    return f"{configuration}-{env_id}-s{seed}"
+
+
 def _positive_int(value: Any, name: str, allow_zero: bool = False) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or value < (0 if allow_zero else 1):
         raise ConfigError(f"{name} must be {'a non-negative' if allow_zero else 'a positive'} integer, got {value!r}")
@@ -183,7 +188,7 @@ def load_sweep(path: str | Path) -> Sweep:
                     text = str(exc).replace("--env-kwargs: ", f"{where}.env_kwargs: ", 1)
                     raise ConfigError(text if text != str(exc) else f"{where}: {exc}") from exc
                 cfg["sweep"] = {"name": name, "configuration": cname}
-                trials.append(Trial(f"{cname}-{env_id}-s{seed}", str(cname), algo, env_id, seed, cfg))
+                trials.append(Trial(trial_name(cname, env_id, seed), str(cname), algo, env_id, seed, cfg))
     # Seed-major order (Tune starts trials in this order): a grid stopped early, or finished across sessions,
     # has every cell at the same seed count give or take one, instead of some tiers done and others empty.
     trials.sort(key=lambda t: order.index(t.seed))

@@ -89,7 +89,7 @@ def test_a_recorded_median_keeps_its_earlier_export_or_the_nearest_run_here_is_e
     here = tmp_path / "trial" / "model.zip"
     here.parent.mkdir()
     here.write_bytes(b"seed 2's model")
-    recs[2]["model"] = str(here)
+    recs[2].update(model=str(here), source="trial")  # seed 2 trained here
     row = {"kind": "learned", "agent": "ppo", "configuration": "ppo", "sweep": "grid", "env": EASY, "severity": None,
            "world_kwargs": {}, "seeds": [0, 1, 2]}
     models = tmp_path / "models"
@@ -163,3 +163,110 @@ def test_the_committed_records_are_the_committed_results_runs():
         run = runs[key]
         assert (rec["run"]["score_value"], rec["run"]["episodes"], rec["run"]["env_steps"]) == \
             (run["score_value"], run["episodes"], run["env_steps"]), key
+
+
+def _done_sweep(tmp_path: Path, seeds: tuple[int, ...] = (0, 1), done: tuple[int, ...] = (0,)) -> Path:
+    """A sweep dir "grid" whose trial s0 finished here (the committed easy model as its model), the others not."""
+    import shutil
+
+    from pipeline.training import log_event
+
+    sweep = tmp_path / "sweeps" / "grid"
+    trials = []
+    for s in seeds:
+        name = f"ppo-{EASY}-s{s}"
+        run = sweep / "trials" / name
+        run.mkdir(parents=True)
+        if s in done:
+            for src, dst in (("ppo-easy.zip", "model.zip"), ("ppo-easy.vecnormalize.pkl", "vecnormalize.pkl"),
+                             ("ppo-easy.config.yaml", "config.yaml")):
+                shutil.copyfile(ROOT / "models" / src, run / dst)
+            log_event(run, "start", pid=1, host="h", resumed_from=None)
+            log_event(run, "done", timesteps=1000)
+        trials.append({"trial": name, "configuration": "ppo", "algo": "ppo", "env": EASY, "seed": s,
+                       "run_dir": f"trials/{name}", "timesteps": 1000, "status": "done" if s in done else "pending",
+                       "attempts": [], "retries": 0})
+    (sweep / "sweep_results.json").write_text(json.dumps(
+        {"sweep": "grid", "trials": trials, "evaluation": {"episodes": 3, "seed": 10000}}))
+    return sweep
+
+
+def test_a_trial_done_here_counts_once_and_its_rewritten_record_keeps_what_was_not_replayed(tmp_path):
+    from pipeline.benchmark import write_run_records
+
+    sweep, records = _done_sweep(tmp_path), tmp_path / "runs"
+    old_point = {"env": "AmphibianHuntLeaves-v1", "severity": 0.5, "episodes": 100, "eval_seed": 10000,
+                 "score": 0.25}
+    curve = {"env_steps": [0, 1000], "capture_rate": [0.0, 1.0]}
+    s0 = _record(0, 0.1, learning_curve=curve, robustness_points=[old_point])
+    s0["config"] = rr.portable_config(yaml.safe_load((sweep / "trials" / f"ppo-{EASY}-s0" / "config.yaml").read_text()))
+    _write(records, s0, _record(1, 0.75))
+    results = build_results([sweep], reps=200, records_dir=records)
+    assert [(r["seed"], r["source"]) for r in results["runs"]] == [(0, "trial"), (1, "record")]
+    assert results["runs"][0]["score_value"] != 0.1  # played here, not read from the record
+    (path,) = write_run_records(results, records)
+    rec = json.loads(path.read_text())
+    assert rec["source"] == "trial" and rec["run"]["score_value"] == results["runs"][0]["score_value"]
+    assert rec["run"]["model"] == rr.portable_path(sweep / "trials" / f"ppo-{EASY}-s0" / "model.zip")
+    assert rec["robustness"] == [old_point]  # not played this time: kept
+    assert rec["learning_curve"] == curve  # this copy of the model has no logs of its own beside it
+    # a record of other code: kept out of the merge, and counted as such once its trial dir is gone
+    other = {**rec, "code": {**rec["code"], "files": "0" * 64}}
+    assert rr.merged({**rec, "robustness": [], "learning_curve": None}, other)["robustness"] == []
+    rr.write_record(records, other)
+    alone = build_results([tmp_path / "gone" / "grid"], reps=200, records_dir=records)
+    assert alone["records"]["evaluated_under_other_code"] == 1
+    assert "1 of them were evaluated under other code" in markdown(alone)
+
+
+def test_a_record_of_no_trial_of_the_sweep_and_runs_of_other_episodes_are_refused(tmp_path):
+    sweep, records = _done_sweep(tmp_path), tmp_path / "runs"
+    _write(records, _record(7, 0.5))  # the grid has seeds 0 and 1
+    with pytest.raises(ConfigError, match=r"ppo-AmphibianHuntEasy-v1-s7 in .* are of no trial of sweep 'grid'"):
+        build_results([sweep], reps=200, records_dir=records)
+    (records / "grid" / f"ppo-{EASY}-s7.json").unlink()
+    _write(records, _record(0, 0.5, sweep="other", episodes=5))
+    with pytest.raises(ConfigError, match="evaluated on different episodes"):
+        build_results([sweep, tmp_path / "other"], reps=200, records_dir=records)
+
+
+def test_an_earlier_export_stands_only_for_its_own_run():
+    from pipeline.benchmark import _exported_from
+
+    run = {"env": "AmphibianHuntHard-v1", "seed": 2, "sweep": "benchmark-ppo", "configuration": "ppo"}
+    assert _exported_from(ROOT / "models" / "ppo-hard.zip", run)
+    for key, value in (("seed", 3), ("sweep", "benchmark-robust"), ("configuration", "ppo-pixels"),
+                       ("env", "AmphibianHuntLeaves-v1")):
+        assert not _exported_from(ROOT / "models" / "ppo-hard.zip", {**run, key: value}), key
+
+
+def test_the_committed_records_stand_for_the_grids_trials_and_hold_the_curves_points():
+    """The committed grids accept their records (the settings they trained with), and each robustness curve of
+    results/benchmark.json is its runs' recorded points, seed by seed."""
+    from pipeline.sweep import recorded_trials
+
+    records = ROOT / "results" / "runs"
+    for name in ("benchmark-ppo-base", "benchmark-ppo"):
+        sweep = load_sweep(ROOT / "configs" / "sweeps" / f"{name}.yaml")
+        assert len(recorded_trials(sweep, records)) == len(rr.read_records(records, name)) > 0
+    results = json.loads((records.parent / "benchmark.json").read_text())
+    runs = [rr.run_from_record(r) for name in ("benchmark-ppo-base", "benchmark-ppo")
+            for r in rr.read_records(records, name).values()]
+    from envs.hunt.scenarios import SCENARIOS
+
+    checked = 0
+    for c in results["robustness"]:
+        if c["trained"] == "-" or not c.get("seeds"):
+            continue
+        env_id = SCENARIOS[c["tier"]]["id"]
+        for i, severity in enumerate(c["severities"]):
+            for seed, value in zip(c["seeds"], c["per_run"][i], strict=True):
+                (run,) = [r for r in runs if r["seed"] == seed and rr.robustness_point(
+                    r, env_id, severity, results["robustness_episodes"], results["eval_seed"]) is not None
+                    and (r["env"] == env_id) == c["trained"].startswith(c["tier"])
+                    and r["configuration"] == c["agent"].split("/")[-1]]
+                point = rr.robustness_point(run, env_id, severity, results["robustness_episodes"],
+                                            results["eval_seed"])
+                assert round(point["score"], 4) == value
+                checked += 1
+    assert checked > 0
