@@ -83,10 +83,14 @@ def _score_cis(row: dict[str, Any], env_id: str, world: dict[str, Any] | None) -
 
 
 def wall_clock_s(run_dir: Path) -> float:
-    """Seconds a trial trained, summed over its attempts (each start to its end line in attempts.jsonl)."""
+    """Seconds a trial's model trained, summed over its attempts (each start to its end line in
+    attempts.jsonl) since its last start from scratch: an attempt that left no checkpoint (a sweep stopped
+    before the first) gave the model nothing."""
     total, start = 0.0, None
     for e in read_events(run_dir):
         if e.get("event") == "start":
+            if e.get("resumed_from") is None:
+                total = 0.0
             start = e.get("time")
         elif start is not None and e.get("time") is not None:
             total += float(e["time"]) - float(start)

@@ -181,3 +181,18 @@ def test_the_report_names_the_robustness_flags_that_made_it():
         " --robustness 0,0.5,1 --robustness-runs 3"
     assert _robustness_flags({"robustness": curves, "robustness_episodes": 50, "robustness_runs": None}) == \
         " --robustness 0,0.5,1 --robustness-episodes 50"
+
+
+def test_a_runs_wall_clock_counts_its_attempts_since_its_last_start_from_scratch(tmp_path):
+    """Resumed attempts add up; an attempt that left no checkpoint (the next one starts from scratch) gave the
+    model nothing and is not its training time."""
+    import json
+
+    from pipeline.benchmark import wall_clock_s
+
+    events = [("start", 0, None), ("interrupted", 100, None), ("start", 200, None), ("interrupted", 300, None),
+              ("start", 400, "checkpoints/rl_model_512_steps.zip"), ("done", 450, None)]
+    (tmp_path / "attempts.jsonl").write_text("".join(
+        json.dumps({"event": e, "time": t, **({"resumed_from": r} if e == "start" else {})}) + "\n"
+        for e, t, r in events))
+    assert wall_clock_s(tmp_path) == 150.0  # 100 s, then 50 s resumed; the first attempt's 100 s were lost
