@@ -246,12 +246,13 @@ def test_the_committed_records_stand_for_the_grids_trials_and_hold_the_curves_po
     from pipeline.sweep import recorded_trials
 
     records = ROOT / "results" / "runs"
-    for name in ("benchmark-ppo-base", "benchmark-ppo"):
+    names = sorted(d.name for d in records.iterdir() if d.is_dir())
+    assert {"benchmark-ppo-base", "benchmark-ppo"} <= set(names)
+    for name in names:
         sweep = load_sweep(ROOT / "configs" / "sweeps" / f"{name}.yaml")
         assert len(recorded_trials(sweep, records)) == len(rr.read_records(records, name)) > 0
     results = json.loads((records.parent / "benchmark.json").read_text())
-    runs = [rr.run_from_record(r) for name in ("benchmark-ppo-base", "benchmark-ppo")
-            for r in rr.read_records(records, name).values()]
+    runs = [rr.run_from_record(r) for name in names for r in rr.read_records(records, name).values()]
     from envs.hunt.scenarios import SCENARIOS
 
     checked = 0
