@@ -24,8 +24,8 @@ TINY = {
     "name": "tiny",
     "seeds": [0, 1],
     "envs": ["AmphibianHuntEasy-v1"],
-    # 16k steps at ~1-3k steps/s leave seconds to kill a worker after its first checkpoint (512 steps in)
-    "configurations": {"ppo": {"algo": "ppo", "timesteps": 16000, "n_envs": 4,
+    # 12k steps at ~1-3k steps/s leave seconds to kill a worker after its first checkpoint (512 steps in)
+    "configurations": {"ppo": {"algo": "ppo", "timesteps": 12000, "n_envs": 4,
                                "params": {"n_steps": 64, "batch_size": 128, "n_epochs": 1}}},
     "trial": {"checkpoint_every": 512, "eval_every": 4096, "eval_episodes": 2},
     "resources": {"cpus_per_trial": 1},
@@ -81,7 +81,7 @@ def test_a_killed_trial_is_retried_from_its_checkpoint_and_the_sweep_finishes(ki
 
     for row in rows.values():  # each trial is an ordinary run: full budget, its config, TensorBoard logs
         run = killed_sweep["out"] / row["run_dir"]
-        assert PPO.load(run / "model.zip", device="cpu").num_timesteps >= 16000
+        assert PPO.load(run / "model.zip", device="cpu").num_timesteps >= 12000
         cfg = yaml.safe_load((run / "config.yaml").read_text())
         assert cfg["seed"] == row["seed"] and cfg["sweep"] == {"name": "tiny", "configuration": "ppo"}
         assert list(run.glob("tb/*/events.out.tfevents.*"))
@@ -450,7 +450,7 @@ def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_
     assert rows["classical"]["agent_spec"] == "servo" and rows["oracle"]["seeds"] is None
     ppo = rows["ppo"]
     assert ppo["seeds"] == [0, 1] and ppo["env"] == "AmphibianHuntEasy-v1" and ppo["severity"] is None
-    assert ppo["env_steps"] >= 16000 and ppo["wall_clock_s"] > 0
+    assert ppo["env_steps"] >= 12000 and ppo["wall_clock_s"] > 0
     # each seed's score is evaluate.py's row for its model on the same episodes
     from pipeline.evaluation import AgentSpec, evaluate_agent, parse_agents
 
