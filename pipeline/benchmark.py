@@ -159,8 +159,9 @@ def _trial_run(t: dict[str, Any], sweep: str, run_dir: Path, episodes: int, seed
             "config": None if cfg is None else rr.portable_config(cfg)}
 
 
-def _recorded_run(rec: dict[str, Any], path: Path, episodes: int | None, seed: int | None) -> dict[str, Any]:
+def _recorded_run(rec: dict[str, Any], records_dir: Path, episodes: int | None, seed: int | None) -> dict[str, Any]:
     run = rr.run_from_record(rec)
+    path = rr.record_path(records_dir, run["sweep"], rec["trial"])
     if (episodes is not None and run["episodes"] != episodes) or (seed is not None and run["eval_seed"] != seed):
         raise ConfigError(f"run record {path} was evaluated on {run['episodes']} episodes from seed "
                           f"{run['eval_seed']}, and its model is not here to play others: give --episodes "
@@ -185,19 +186,16 @@ def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None, cache_dir
     if summary is not None:
         episodes = episodes or summary["evaluation"]["episodes"]
         seed = summary["evaluation"]["seed"] if seed is None else seed
-    runs, used = [], set()
+    runs = []
     for t in summary["trials"] if summary else []:
         run_dir = sweep_dir / t["run_dir"]
         t = {**t, **trial_status(run_dir)}  # the run dir is the truth (finished since, or deleted since)
         if t["status"] == "done":
             runs.append(_trial_run(t, name, run_dir, episodes, seed, cache_dir))
-            used.add(t["trial"])
         elif t["trial"] in records:
-            path = rr.record_path(records_dir, name, t["trial"])
-            runs.append(_recorded_run(records[t["trial"]], path, episodes, seed))
-            used.add(t["trial"])
+            runs.append(_recorded_run(records[t["trial"]], records_dir, episodes, seed))
     if summary is not None:  # the sweep's trials are the summary's: a record of none of them is not its run
-        stray = sorted(k for k in records if k not in used and k not in {t["trial"] for t in summary["trials"]})
+        stray = sorted(set(records) - {t["trial"] for t in summary["trials"]})
         if stray:
             raise ConfigError(f"run records {', '.join(stray[:3])}{' ...' if len(stray) > 3 else ''} in "
                               f"{records_dir / name} are of no trial of sweep {name!r} now; remove them (git rm), "
@@ -208,7 +206,7 @@ def _run_rows(sweep_dir: Path, episodes: int | None, seed: int | None, cache_dir
     order = list(TIER_OF)
     for rec in sorted(records.values(), key=lambda r: (r["run"]["seed"], order.index(r["run"]["env"])
                                                        if r["run"]["env"] in order else 0, r["trial"])):
-        runs.append(_recorded_run(rec, rr.record_path(records_dir, name, rec["trial"]), episodes, seed))
+        runs.append(_recorded_run(rec, records_dir, episodes, seed))
         episodes, seed = runs[-1]["episodes"], runs[-1]["eval_seed"]
     return runs
 
@@ -460,10 +458,12 @@ def write_run_records(results: dict[str, Any], records_dir: Path) -> list[Path]:
     """A record (`pipeline.run_records`) of every run evaluated from its trial dir this time, written or
     rewritten (keeping the robustness points, and the learning curve, that its earlier record of the same run
     and code holds and this evaluation did not redo); a recorded run's record is left as it stands."""
-    written = []
+    written, earlier = [], {}
     for r in results["runs"]:
         if r["source"] == "trial":
-            old = rr.read_records(records_dir, r["sweep"]).get(r["trial"])
+            if r["sweep"] not in earlier:  # each sweep's folder read once
+                earlier[r["sweep"]] = rr.read_records(records_dir, r["sweep"])
+            old = earlier[r["sweep"]].get(r["trial"])
             new = rr.make_record(r, results["code"], r["trial"], "trial")
             written.append(rr.write_record(records_dir, rr.merged(new, old)))
     return written
@@ -691,8 +691,9 @@ def _export_config(src: Path, dst: Path) -> None:
 
     text = src.read_text()
     cfg = yaml.safe_load(text)
-    if isinstance(cfg, dict) and rr.portable_config(cfg) != cfg:
-        text = yaml.safe_dump(rr.portable_config(cfg), sort_keys=False)
+    portable = rr.portable_config(cfg) if isinstance(cfg, dict) else cfg
+    if portable != cfg:
+        text = yaml.safe_dump(portable, sort_keys=False)
     dst.write_text(text)
 
 

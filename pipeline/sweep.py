@@ -23,7 +23,7 @@ import yaml
 
 from agents.errors import ConfigError
 
-from .run_records import changed_keys
+from . import run_records as rr
 from .sweep_spec import Sweep
 from .training import latest_checkpoint, log_event, read_events
 
@@ -123,7 +123,7 @@ def _check_sweep_dir(sweep: Sweep, sweep_dir: Path) -> None:
         cfg_file = sweep.trial_dir(sweep_dir, trial) / "config.yaml"
         if cfg_file.is_file():
             old_cfg = yaml.safe_load(cfg_file.read_text()) or {}
-            changed = changed_keys(old_cfg, trial.cfg)
+            changed = rr.changed_keys(old_cfg, trial.cfg)
             if changed:
                 raise ConfigError(f"trial {trial.name} already ran with a different {changed[0]} "
                                   f"({old_cfg.get(changed[0])!r}, now {trial.cfg.get(changed[0])!r}); "
@@ -167,8 +167,6 @@ def _too_big(cpus_per_trial: float, have: float) -> str:
 def recorded_trials(sweep: Sweep, records_dir: Path | None) -> set[str]:
     """The sweep's trials with a run record in ``records_dir``; a record of settings the sweep no longer
     gives its trial is a ConfigError (it would stand for a run these settings never trained)."""
-    from . import run_records as rr
-
     records = rr.read_records(records_dir, sweep.name)
     for trial in sweep.trials:
         if trial.name in records:
