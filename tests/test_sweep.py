@@ -141,8 +141,11 @@ def test_a_trial_that_keeps_failing_is_retried_and_reported(tmp_path):
     assert row["status"] == "failed" and [a["outcome"] for a in row["attempts"]] == ["error", "error"]
     assert row["retries"] == 1
     assert results["failed"] == ["broken-AmphibianHuntEasy-v1-s0"]
-    rep = cli("evaluate.py", "--sweep", str(tmp_path / "o"), "--out", str(tmp_path / "r"), "--agents", "servo")
-    assert rep.returncode == 0, rep.stderr
+    # its report (evaluate.py --sweep's two calls, here in-process: the CLI is tested on the module's sweep)
+    from pipeline.evaluation import parse_agents
+    from pipeline.sweep_report import evaluate_sweep, write_sweep_report
+
+    write_sweep_report(evaluate_sweep(tmp_path / "o", None, None, parse_agents("servo"), None), tmp_path / "r")
     report = json.loads((tmp_path / "r" / "sweep_report.json").read_text())
     assert report["per_env"] == [] and report["failed"][0]["attempts"] == 2
     assert "FAILED broken-AmphibianHuntEasy-v1-s0" in (tmp_path / "r" / "sweep_report.md").read_text()

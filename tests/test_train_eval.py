@@ -170,14 +170,16 @@ def test_ctrl_c_during_startup_is_one_line(tmp_path):
 
 
 def test_evaluate_writes_the_report_and_is_deterministic(ppo_run, tmp_path):
-    args = ["evaluate.py", "--agents", f"servo,random,ppo={ppo_run / 'model.zip'}", "--env",
-            "AmphibianHuntEasy-v1", "--episodes", "6", "--seed", "10000"]
-    out = cli(*args, "--out", str(tmp_path / "a"), "--video")
+    agents = f"servo,random,ppo={ppo_run / 'model.zip'}"
+    out = cli("evaluate.py", "--agents", agents, "--env", "AmphibianHuntEasy-v1", "--episodes", "6", "--seed",
+              "10000", "--out", str(tmp_path / "a"), "--video")
     assert out.returncode == 0, out.stderr
-    assert cli(*args, "--out", str(tmp_path / "b")).returncode == 0
     a = json.loads((tmp_path / "a" / "report.json").read_text())
-    b = json.loads((tmp_path / "b" / "report.json").read_text())
-    assert a["results"] == b["results"]
+    # deterministic: the same evaluation again, here in the test's process, gives the report's rows exactly
+    from pipeline.evaluation import evaluate_agent, parse_agents
+
+    again = [evaluate_agent(s, "AmphibianHuntEasy-v1", 6, 10000) for s in parse_agents(agents)]
+    assert a["results"] == json.loads(json.dumps(again))
     assert {r["agent"] for r in a["results"]} == {"servo", "random", "ppo:model"}
     for row in a["results"]:
         for key in ("agent", "env", "episodes", "capture_rate", "capture_rate_ci95", "success_rate",
