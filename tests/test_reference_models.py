@@ -12,7 +12,9 @@ from envs.world import WorldParams
 from pipeline.evaluation import AgentSpec, evaluate_agent
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
-NAMES = [f"{a}-{t}" for a in ("ppo", "sac") for t in ("easy", "standard", "hard")] + ["ppo-leaves"]  # trained on v1
+REQUIRED = [f"{a}-{t}" for a in ("ppo", "sac") for t in ("easy", "standard", "hard")] + ["ppo-leaves"]  # trained on v1
+# and every model exported since (a ladder tier's median seed once its grid row has 5 runs)
+NAMES = sorted(set(REQUIRED) | {p.stem for p in MODELS.glob("*.zip")})
 
 
 @pytest.mark.parametrize("name", NAMES)
