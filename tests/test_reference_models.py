@@ -13,7 +13,7 @@ from pipeline.evaluation import AgentSpec, evaluate_agent
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 REQUIRED = [f"{a}-{t}" for a in ("ppo", "sac") for t in ("easy", "standard", "hard")] + ["ppo-leaves"]  # trained on v1
-# and every model exported since (a ladder tier's median seed once its grid row has 5 runs)
+# and every model exported since (`evaluate.py --benchmark ... --export-models models`: a median-seed run)
 NAMES = sorted(set(REQUIRED) | {p.stem for p in MODELS.glob("*.zip")})
 
 

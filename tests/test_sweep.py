@@ -145,7 +145,7 @@ def test_a_trial_that_keeps_failing_is_retried_and_reported(tmp_path):
     from pipeline.evaluation import parse_agents
     from pipeline.sweep_report import evaluate_sweep, write_sweep_report
 
-    write_sweep_report(evaluate_sweep(tmp_path / "o", None, None, parse_agents("servo"), None), tmp_path / "r")
+    write_sweep_report(evaluate_sweep(tmp_path / "o", references=parse_agents("servo")), tmp_path / "r")
     report = json.loads((tmp_path / "r" / "sweep_report.json").read_text())
     assert report["per_env"] == [] and report["failed"][0]["attempts"] == 2
     assert "FAILED broken-AmphibianHuntEasy-v1-s0" in (tmp_path / "r" / "sweep_report.md").read_text()
