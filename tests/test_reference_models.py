@@ -8,11 +8,13 @@ import yaml
 
 from agents.policy import PolicyAgent
 from envs.hunt.layout import N_DOF, obs_size
+from envs.hunt.scenarios import BASE_TIERS, SCENARIOS
 from envs.world import WorldParams
 from pipeline.evaluation import AgentSpec, evaluate_agent
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
-REQUIRED = [f"{a}-{t}" for a in ("ppo", "sac") for t in ("easy", "standard", "hard")] + ["ppo-leaves"]  # trained on v1
+# trained on v1: PPO's median-seed run of every tier (issue 15's grids), SAC's seed-0 references on the base tiers
+REQUIRED = [f"ppo-{t}" for t in SCENARIOS] + [f"sac-{t}" for t in BASE_TIERS]
 # and every model exported since (`evaluate.py --benchmark ... --export-models models`: a median-seed run)
 NAMES = sorted(set(REQUIRED) | {p.stem for p in MODELS.glob("*.zip")})
 

@@ -4,8 +4,8 @@
 #   python train.py --sweep configs/sweeps/benchmark-sac.yaml     # -> runs/sweeps/benchmark-sac/ (resumable)
 #   python evaluate.py --benchmark runs/sweeps/benchmark-ppo runs/sweeps/benchmark-sac --out results
 # Budget: 400k env steps per run, what the committed SAC models reached in 30 minutes with both cores
-# (docs/benchmark.md); with one CPU per trial, two trials at a time, expect about twice that per trial
-# (not yet measured on this grid): 12 trials, ~6 h of wall-clock.
+# (docs/benchmark.md); with one CPU per trial, beside another run on the other core, 45-66 min per trial
+# (100-250 steps/s, measured on the first 6): 12 trials, ~5.5 h two at a time.
 name: benchmark-sac
 seeds: [0, 1, 2]
 envs: [AmphibianHunt-v1, AmphibianHuntHard-v1, AmphibianHuntLeaves-v1, AmphibianHuntCanopy-v1]
