@@ -9,7 +9,11 @@ them come from the one table `envs.hunt.scenarios.SCENARIOS`.
 
 from gymnasium.envs.registration import register, registry
 
-from .hunt.scenarios import SCENARIOS
+from . import kernel_cache
+
+kernel_cache.install()  # before any kernel module is imported: numba binds a kernel's cache when it decorates it
+
+from .hunt.scenarios import SCENARIOS  # noqa: E402
 
 for _tier, _spec in SCENARIOS.items():
     if _spec["id"] not in registry:
