@@ -38,9 +38,7 @@ def test_importing_envs_gives_every_kernel_the_locked_cache_file():
 
 
 MANGLE = """
-import sys
 import envs  # noqa: F401
-import numpy as np
 from numba import from_dtype
 from numba.core.itanium_mangler import mangle_type_or_value
 from envs.hunt.core import state_dtype
