@@ -126,10 +126,7 @@ class PolicyAgent:
                     obs_rms = pickle.load(fh).obs_rms
             except Exception as exc:
                 raise ConfigError(f"cannot read the VecNormalize statistics {stats}: {type(exc).__name__}") from exc
-            shape = getattr(model.observation_space, "shape", None)
-            if getattr(obs_rms, "mean", None) is None or np.shape(obs_rms.mean) != shape:
-                raise ConfigError(f"the VecNormalize statistics {stats} do not fit {path} (observation shape "
-                                  f"{np.shape(getattr(obs_rms, 'mean', None))} vs {shape})")
+            _check_stats(obs_rms, model.observation_space, stats, path)
         return cls(model, obs_rms)
 
     def check_spaces(self, env: Any, label: str, env_id: str) -> None:
@@ -142,8 +139,32 @@ class PolicyAgent:
 
     def predict(self, obs: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
-        if self.obs_rms is not None:
-            obs = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon),
-                          -self.clip_obs, self.clip_obs)
-        action, state = self.model.predict(obs.astype(np.float32), state, episode_start, deterministic)
+        if isinstance(obs, dict):  # pixels: the images stay uint8 (SB3's policy scales them), as in training
+            rms = self.obs_rms if isinstance(self.obs_rms, dict) else {}
+            obs = {k: self._normalized(v, rms[k]) if k in rms else v for k, v in obs.items()}
+        else:
+            obs = self._normalized(obs, self.obs_rms) if self.obs_rms is not None else obs.astype(np.float32)
+        action, state = self.model.predict(obs, state, episode_start, deterministic)
         return action, state
+
+    def _normalized(self, obs: np.ndarray, rms: Any) -> np.ndarray:
+        """VecNormalize's observation transform with its saved statistics ``rms``."""
+        return np.clip((obs - rms.mean) / np.sqrt(rms.var + self.epsilon), -self.clip_obs,
+                       self.clip_obs).astype(np.float32)
+
+
+def _check_stats(obs_rms: Any, space: Any, stats: Path, path: Path) -> None:
+    """ConfigError unless the VecNormalize statistics fit the model's observations: one RunningMeanStd of the
+    Box's shape, or (a Dict space) one per normalized key, of that key's shape."""
+    if isinstance(obs_rms, dict):
+        spaces = getattr(space, "spaces", None)
+        bad = {k: np.shape(getattr(v, "mean", None)) for k, v in obs_rms.items()
+               if spaces is None or k not in spaces or np.shape(getattr(v, "mean", None)) != spaces[k].shape}
+        if bad:
+            raise ConfigError(f"the VecNormalize statistics {stats} do not fit {path} (keys and shapes {bad} vs "
+                              f"{space})")
+        return
+    shape = getattr(space, "shape", None)
+    if getattr(obs_rms, "mean", None) is None or np.shape(obs_rms.mean) != shape:
+        raise ConfigError(f"the VecNormalize statistics {stats} do not fit {path} (observation shape "
+                          f"{np.shape(getattr(obs_rms, 'mean', None))} vs {shape})")

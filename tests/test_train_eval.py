@@ -309,3 +309,56 @@ def test_a_signal_during_a_checkpoint_waits_until_the_checkpoint_is_written(tmp_
     finally:
         signal.signal(signal.SIGTERM, previous)
     assert (tmp_path / "rl_model_7_steps.zip").read_bytes() == b"model"  # written whole, then interrupted
+
+
+def test_a_model_trained_on_the_eye_images_evaluates(tmp_path):
+    """benchmark-pixels' settings (MultiInputPolicy, no VecNormalize) on a tiny budget: evaluate.py plays the
+    model on Dict observations (it once cast them as one array), deterministically."""
+    run = tmp_path / "pix"
+    out = cli("train.py", "--algo", "ppo", "--timesteps", "256", "--run-dir", str(run), *TINY, *ALGO_ARGS["ppo"],
+              "-p", "policy=MultiInputPolicy", "-p", "normalize=false", "--env-kwargs", "obs_mode=pixels")
+    assert out.returncode == 0, out.stderr
+    assert not (run / "vecnormalize.pkl").exists()
+    agents = f"ppo={run / 'model.zip'}"
+    out = cli("evaluate.py", "--agents", agents, "--env", "AmphibianHuntEasy-v1", "--env-kwargs", "obs_mode=pixels",
+              "--episodes", "2", "--seed", "10000", "--out", str(tmp_path / "r"))
+    assert out.returncode == 0, out.stderr
+    (row,) = json.loads((tmp_path / "r" / "report.json").read_text())["results"]
+    from pipeline.evaluation import evaluate_agent, parse_agents
+
+    (spec,) = parse_agents(agents)
+    again = evaluate_agent(spec, "AmphibianHuntEasy-v1", 2, 10000, {"obs_mode": "pixels"})
+    assert row == json.loads(json.dumps(again)) and row["episodes"] == 2
+
+
+def test_dict_observations_keep_their_images_and_normalize_their_statistics_keys():
+    """PolicyAgent on a Dict observation: uint8 images go to the policy as they are (SB3 scales them, as in
+    training), a key with VecNormalize statistics is normalized with them, and statistics that do not fit
+    the model's keys are refused, naming the file."""
+    import gymnasium as gym
+    from stable_baselines3.common.running_mean_std import RunningMeanStd
+
+    from agents.errors import ConfigError
+    from agents.policy import PolicyAgent, _check_stats
+
+    seen = {}
+
+    class Model:
+        def predict(self, obs, state, episode_start, deterministic):
+            seen.update(obs)
+            return np.zeros((1, 2), np.float32), state
+
+    rms = RunningMeanStd(shape=(3,))
+    rms.mean, rms.var = np.array([1.0, 2.0, 3.0]), np.array([4.0, 4.0, 4.0])
+    eyes = np.full((1, 2, 4, 4), 200, np.uint8)
+    PolicyAgent(Model(), {"proprio": rms}).predict({"eyes": eyes, "proprio": np.array([[3.0, 2.0, 1.0]])})
+    assert seen["eyes"].dtype == np.uint8 and np.array_equal(seen["eyes"], eyes)
+    assert seen["proprio"].dtype == np.float32
+    assert np.allclose(seen["proprio"], [[1.0, 0.0, -1.0]], atol=1e-6)
+    space = gym.spaces.Dict({"eyes": gym.spaces.Box(0, 255, (2, 4, 4), np.uint8),
+                             "proprio": gym.spaces.Box(-1, 1, (3,), np.float32)})
+    _check_stats({"proprio": rms}, space, Path("s.pkl"), Path("m.zip"))  # fits: no error
+    with pytest.raises(ConfigError, match="s.pkl do not fit"):
+        _check_stats({"proprio": RunningMeanStd(shape=(5,))}, space, Path("s.pkl"), Path("m.zip"))
+    with pytest.raises(ConfigError, match="s.pkl do not fit"):
+        _check_stats(rms, space, Path("s.pkl"), Path("m.zip"))  # one Box's statistics for a Dict space
