@@ -358,6 +358,17 @@ def _severity_score(spec: Any, env_id: str, severity: float, episodes: int, seed
     return norm if normalized else score
 
 
+def curve_legend(curve: dict[str, Any]) -> str:
+    """A robustness curve's legend entry, the same on every tier's panel (one colour for one regime
+    everywhere): the reference's name, or the agent and how it was trained relative to the panel's tier."""
+    if curve["agent"] in REFERENCES:
+        return "classical (the tier's best)" if curve["agent"] == "classical" else curve["agent"]
+    trained = curve["trained"]
+    if trained.endswith("(zero-shot)"):
+        return f"{curve['agent']}, trained on the base tier (zero-shot)"
+    return f"{curve['agent']}, trained on the tier{trained.removeprefix(curve['tier'])}"
+
+
 def plot_robustness(curves: list[dict[str, Any]], path: Path) -> None:
     import matplotlib
 
@@ -365,27 +376,37 @@ def plot_robustness(curves: list[dict[str, Any]], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     tiers = list(dict.fromkeys(c["tier"] for c in curves))
+    legends = list(dict.fromkeys(curve_legend(c) for c in curves))
+    palette = plt.get_cmap("tab10").colors
+    colour = {name: palette[i % len(palette)] for i, name in enumerate(legends)}
     cols = min(3, len(tiers))
     rows = -(-len(tiers) // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+    spare = rows * cols - len(tiers)  # empty panels hold the legend; without any, it goes under the grid
+    fig, axes = plt.subplots(rows + (spare == 0), cols, figsize=(4.2 * cols, 3.2 * (rows + (spare == 0))),
+                             squeeze=False)
+    handles = {}
     for ax, tier in zip(axes.flat, tiers, strict=False):
         for c in (c for c in curves if c["tier"] == tier):
-            lo = [ci[0] for ci in c["ci95"]]
-            hi = [ci[1] for ci in c["ci95"]]
+            name = curve_legend(c)
             ref = c["agent"] in REFERENCES
-            label = c["agent"] if ref else f"{c['agent']}, trained on {c['trained']}"
-            ax.plot(c["severities"], c["iqm"], "o-" if not ref else "s--", label=label, lw=1.5)
+            (line,) = ax.plot(c["severities"], c["iqm"], "s--" if ref else "o-", color=colour[name], lw=1.5)
+            handles.setdefault(name, line)
             if not ref:
-                ax.fill_between(c["severities"], lo, hi, alpha=0.2)
-        ax.set_title(tier)
+                ax.fill_between(c["severities"], [ci[0] for ci in c["ci95"]], [ci[1] for ci in c["ci95"]],
+                                color=colour[name], alpha=0.15)
+        ax.set_title(f"{tier} (base: {SCENARIOS[tier]['base']})" if tier in SCENARIOS else tier)
         ax.set_xlabel("severity")
         ax.set_ylabel(next(c["measure"] for c in curves if c["tier"] == tier))
         ax.set_ylim(-0.02, 1.05)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=6)
-    for ax in list(axes.flat)[len(tiers):]:
+    rest = list(axes.flat)[len(tiers):]
+    for ax in rest:
         ax.axis("off")
     fig.tight_layout()
+    box = rest[0].get_position()
+    right = rest[-1].get_position()
+    fig.legend([handles[n] for n in legends], legends, fontsize=8, frameon=False, loc="center",
+               bbox_to_anchor=((box.x0 + right.x1) / 2, (box.y0 + box.y1) / 2))
     fig.savefig(path, dpi=100)
     plt.close(fig)
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.benchmark import markdown, robustness, write_results
+from pipeline.benchmark import curve_legend, markdown, plot_robustness, robustness, write_results
 from pipeline.evaluation import evaluate_agent, parse_agents
 
 MODEL = "models/ppo-standard.zip"  # trained on AmphibianHunt-v1, the erratic tier's base
@@ -36,6 +36,31 @@ def test_a_base_tiers_run_is_evaluated_zero_shot_over_the_ladder_tiers_severitie
     write_results(results, tmp_path)
     assert (tmp_path / "robustness.png").stat().st_size > 1000
     assert np.isfinite(ppo["iqm"]).all()
+
+
+def _curve(tier, agent, trained):
+    return {"tier": tier, "agent": agent, "trained": trained, "severities": [0.0, 1.0], "iqm": [0.5, 0.4],
+            "ci95": [[0.4, 0.6], [0.3, 0.5]], "measure": "normalized score", "per_run": [[0.5], [0.4]]}
+
+
+def test_robustness_legends_name_a_regime_the_same_on_every_tier_and_colour_it_alike(tmp_path, monkeypatch):
+    curves = [_curve(t, a, tr) for t, base in (("leaves", "hard"), ("erratic", "standard")) for a, tr in
+              (("oracle", "-"), ("classical", "-"), ("ppo", f"{t} at severity 1"), ("ppo", f"{base} (zero-shot)"),
+               ("ppo-randomized", f"{t}, severity drawn from 0, 0.5, 1"))]
+    names = [curve_legend(c) for c in curves]
+    assert names[:5] == names[5:]  # the tier leaves no trace in the legend
+    assert names[:5] == ["oracle", "classical (the tier's best)", "ppo, trained on the tier at severity 1",
+                         "ppo, trained on the base tier (zero-shot)",
+                         "ppo-randomized, trained on the tier, severity drawn from 0, 0.5, 1"]
+    import matplotlib.axes
+
+    drawn = []
+    plot = matplotlib.axes.Axes.plot
+    monkeypatch.setattr(matplotlib.axes.Axes, "plot",
+                        lambda self, *a, **kw: drawn.append(kw["color"]) or plot(self, *a, **kw))
+    plot_robustness(curves, tmp_path / "robustness.png")
+    assert (tmp_path / "robustness.png").stat().st_size > 1000
+    assert len(drawn) == 10 and drawn[:5] == drawn[5:] and len(set(drawn[:5])) == 5  # one colour a regime
 
 
 def _fake_run(tmp_path, name, stats=True):
