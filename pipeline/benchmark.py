@@ -394,7 +394,8 @@ def plot_robustness(curves: list[dict[str, Any]], path: Path) -> None:
             if not ref:
                 ax.fill_between(c["severities"], [ci[0] for ci in c["ci95"]], [ci[1] for ci in c["ci95"]],
                                 color=colour[name], alpha=0.15)
-        ax.set_title(f"{tier} (base: {SCENARIOS[tier]['base']})" if tier in SCENARIOS else tier)
+        base = SCENARIOS.get(tier, {}).get("base")  # a ladder tier's zero-shot curves come from its base
+        ax.set_title(f"{tier} (base: {base})" if base else tier)
         ax.set_xlabel("severity")
         ax.set_ylabel(next(c["measure"] for c in curves if c["tier"] == tier))
         ax.set_ylim(-0.02, 1.05)
