@@ -381,9 +381,9 @@ def plot_robustness(curves: list[dict[str, Any]], path: Path) -> None:
     colour = {name: palette[i % len(palette)] for i, name in enumerate(legends)}
     cols = min(3, len(tiers))
     rows = -(-len(tiers) // cols)
-    spare = rows * cols - len(tiers)  # empty panels hold the legend; without any, it goes under the grid
-    fig, axes = plt.subplots(rows + (spare == 0), cols, figsize=(4.2 * cols, 3.2 * (rows + (spare == 0))),
-                             squeeze=False)
+    if rows * cols == len(tiers):  # empty panels hold the legend; without any, a row of them under the grid
+        rows += 1
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
     handles = {}
     for ax, tier in zip(axes.flat, tiers, strict=False):
         for c in (c for c in curves if c["tier"] == tier):
