@@ -742,7 +742,8 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
     share a name are a ConfigError. Rows with fewer than ``min_seeds`` runs are left out (a grid still
     filling: its median seed would move, and each export is a committed binary). Where the median run is a
     recorded one (its trial dir, and model, gone): its earlier export in ``models_dir`` stands if there is
-    one, else the run here nearest to it in score is exported, else none; ``reference_note`` says which."""
+    one, else the run nearest to it in score of those here, counting the run an earlier stand-in export in
+    ``models_dir`` is of (that export then stands), else none; ``reference_note`` says which."""
     import shutil
 
     models_dir = Path(models_dir)
@@ -768,7 +769,8 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
                            reference_score=pick["score_value"], reference_score_ci95=pick["score_ci95"])
                 written.append(dst)
                 continue
-            present = [r for r in runs if has_model(r)]
+            # the candidates: the runs here, and the run an earlier stand-in export is of (its model kept there)
+            present = [r for r in runs if has_model(r) or _exported_from(dst, r)]
             if not present:
                 row["reference_note"] = (f"the median seed {pick['seed']}'s model is not kept (a recorded run) and "
                                          "no run of this row is here: nothing exported"
@@ -777,6 +779,12 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
             near = min(present, key=lambda r: (abs(r["score_value"] - pick["score_value"]), r["seed"]))
             row["reference_note"] = (f"seed {near['seed']}: of the runs here, the nearest to the median seed "
                                      f"{pick['seed']}, whose model is not kept (a recorded run)")
+            if not has_model(near):  # the earlier stand-in, itself recorded now: its export stands
+                row["reference_note"] += f"; its earlier export {dst} stands"
+                row.update(reference_model=str(dst), reference_seed=near["seed"], reference_score=near["score_value"],
+                           reference_score_ci95=near["score_ci95"])
+                written.append(dst)
+                continue
             pick = near
         src = Path(pick["model"])
         for old in (dst, models_dir / f"{name}.vecnormalize.pkl", models_dir / f"{name}.config.yaml"):

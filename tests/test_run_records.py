@@ -105,6 +105,15 @@ def test_a_recorded_median_keeps_its_earlier_export_or_the_nearest_run_here_is_e
     export_reference_models({"rows": [row], "runs": recs}, models)
     assert (models / "ppo-easy.zip").read_bytes() == b"seed 1's model"
     assert row["reference_seed"] == 1 and row["reference_score"] == 0.5 and "reference_note" not in row
+    # seed 2's earlier stand-in export, its trial dir gone too (a fresh checkout): it stands, the row says so
+    recs[2].update(model="gone/model.zip", source="record")
+    (models / "ppo-easy.zip").write_bytes(b"seed 2's model")
+    (models / "ppo-easy.config.yaml").write_text(yaml.safe_dump(
+        {"env": EASY, "seed": 2, "sweep": {"name": "grid", "configuration": "ppo"}}))
+    row = {k: v for k, v in row.items() if not k.startswith("reference")}
+    assert export_reference_models({"rows": [row], "runs": recs}, models) == [models / "ppo-easy.zip"]
+    assert (models / "ppo-easy.zip").read_bytes() == b"seed 2's model" and row["reference_seed"] == 2
+    assert "nearest to the median seed 1" in row["reference_note"] and "earlier export" in row["reference_note"]
     # nothing here and no earlier export: nothing is exported, and the row says why
     recs[2]["model"] = "gone/model.zip"
     (models / "ppo-easy.config.yaml").write_text(yaml.safe_dump({"env": EASY, "seed": 0}))
