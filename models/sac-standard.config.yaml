@@ -27,9 +27,8 @@ hyperparams:
     - 128
     log_std_init: -3
 checkpoint_every: 50000
-eval_every: 200000
+eval_every: 100000
 eval_episodes: 32
-threads:
-  torch: 1
-  numba: 2
-  numba_layer: workqueue
+sweep:
+  name: benchmark-sac
+  configuration: sac
