@@ -733,6 +733,24 @@ def _exported_from(dst: Path, run: dict[str, Any]) -> bool:
         (run["env"], run["seed"], run["sweep"], run["configuration"])
 
 
+def _copy_model(src: Path, models_dir: Path, name: str) -> None:
+    """Copy the run's model at ``src`` into ``models_dir`` as ``name`` with its statistics, config and logs,
+    replacing a model of that name whole."""
+    import shutil
+
+    for old in (models_dir / f"{name}.zip", models_dir / f"{name}.vecnormalize.pkl",
+                models_dir / f"{name}.config.yaml"):
+        old.unlink(missing_ok=True)
+    shutil.rmtree(models_dir / f"{name}.tb", ignore_errors=True)
+    shutil.copyfile(src, models_dir / f"{name}.zip")
+    if (src.parent / "vecnormalize.pkl").is_file():
+        shutil.copyfile(src.parent / "vecnormalize.pkl", models_dir / f"{name}.vecnormalize.pkl")
+    if (src.parent / "config.yaml").is_file():
+        _export_config(src.parent / "config.yaml", models_dir / f"{name}.config.yaml")
+    if (src.parent / "tb").is_dir():
+        shutil.copytree(src.parent / "tb", models_dir / f"{name}.tb")
+
+
 def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds: int = 1) -> list[Path]:
     """Copy each learned row's median-seed run into ``models_dir`` as ``<configuration>-<tier>.zip`` (its
     label's, with ``-severity<s>`` off a ladder tier's default) with its VecNormalize statistics, config and
@@ -744,8 +762,6 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
     recorded one (its trial dir, and model, gone): its earlier export in ``models_dir`` stands if there is
     one, else the run nearest to it in score of those here, counting the run an earlier stand-in export in
     ``models_dir`` is of (that export then stands), else none; ``reference_note`` says which."""
-    import shutil
-
     models_dir = Path(models_dir)
     if models_dir.exists() and not models_dir.is_dir():
         raise ConfigError(f"--export-models {models_dir} is a file, not a folder")
@@ -763,40 +779,26 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
         dst = models_dir / f"{name}.zip"
         if dst in written:
             raise ConfigError(f"--export-models: two rows would both be {dst} (rename a configuration)")
+        copy = True  # False: the export already in models_dir stands
         if not has_model(pick):  # a recorded run: its model went with its trial dir
             if _exported_from(dst, pick):  # ... but was exported before: the committed copy stands
-                row.update(reference_model=str(dst), reference_seed=pick["seed"],
-                           reference_score=pick["score_value"], reference_score_ci95=pick["score_ci95"])
-                written.append(dst)
-                continue
-            # the candidates: the runs here, and the run an earlier stand-in export is of (its model kept there)
-            present = [r for r in runs if has_model(r) or _exported_from(dst, r)]
-            if not present:
-                row["reference_note"] = (f"the median seed {pick['seed']}'s model is not kept (a recorded run) and "
-                                         "no run of this row is here: nothing exported"
-                                         + (f"; {dst}, another run's export, stays" if dst.is_file() else ""))
-                continue
-            near = min(present, key=lambda r: (abs(r["score_value"] - pick["score_value"]), r["seed"]))
-            row["reference_note"] = (f"seed {near['seed']}: of the runs here, the nearest to the median seed "
-                                     f"{pick['seed']}, whose model is not kept (a recorded run)")
-            if not has_model(near):  # the earlier stand-in, itself recorded now: its export stands
-                row["reference_note"] += f"; its earlier export {dst} stands"
-                row.update(reference_model=str(dst), reference_seed=near["seed"], reference_score=near["score_value"],
-                           reference_score_ci95=near["score_ci95"])
-                written.append(dst)
-                continue
-            pick = near
-        src = Path(pick["model"])
-        for old in (dst, models_dir / f"{name}.vecnormalize.pkl", models_dir / f"{name}.config.yaml"):
-            old.unlink(missing_ok=True)
-        shutil.rmtree(models_dir / f"{name}.tb", ignore_errors=True)
-        shutil.copyfile(src, dst)
-        if (src.parent / "vecnormalize.pkl").is_file():
-            shutil.copyfile(src.parent / "vecnormalize.pkl", models_dir / f"{name}.vecnormalize.pkl")
-        if (src.parent / "config.yaml").is_file():
-            _export_config(src.parent / "config.yaml", models_dir / f"{name}.config.yaml")
-        if (src.parent / "tb").is_dir():
-            shutil.copytree(src.parent / "tb", models_dir / f"{name}.tb")
+                copy = False
+            else:
+                # the candidates: the runs here, and the run an earlier stand-in export is of (kept there)
+                present = [r for r in runs if has_model(r) or _exported_from(dst, r)]
+                if not present:
+                    row["reference_note"] = (f"the median seed {pick['seed']}'s model is not kept (a recorded run) "
+                                             "and no run of this row is here: nothing exported"
+                                             + (f"; {dst}, another run's export, stays" if dst.is_file() else ""))
+                    continue
+                near = min(present, key=lambda r: (abs(r["score_value"] - pick["score_value"]), r["seed"]))
+                row["reference_note"] = (f"seed {near['seed']}: of the runs here, the nearest to the median seed "
+                                         f"{pick['seed']}, whose model is not kept (a recorded run)")
+                pick, copy = near, has_model(near)
+                if not copy:  # the earlier stand-in, itself recorded now
+                    row["reference_note"] += f"; its earlier export {dst} stands"
+        if copy:
+            _copy_model(Path(pick["model"]), models_dir, name)
         row.update(reference_model=str(dst), reference_seed=pick["seed"], reference_score=pick["score_value"],
                    reference_score_ci95=pick["score_ci95"])
         written.append(dst)
