@@ -719,18 +719,27 @@ def _export_config(src: Path, dst: Path) -> None:
     dst.write_text(text)
 
 
-def _exported_from(dst: Path, run: dict[str, Any]) -> bool:
-    """Whether the model at ``dst`` is this run's earlier export: its config names the run's sweep,
-    configuration, env and seed."""
+def _run_origin(run: dict[str, Any]) -> tuple:
+    return run["env"], run["seed"], run["sweep"], run["configuration"]
+
+
+def _export_origin(dst: Path) -> tuple | None:
+    """The (env, seed, sweep, configuration) the model at ``dst`` was exported from, as its config names them;
+    None where there is no model or config there."""
     import yaml
 
     cfg_file = dst.with_name(dst.stem + ".config.yaml")
     if not (dst.is_file() and cfg_file.is_file()):
-        return False
+        return None
     cfg = yaml.safe_load(cfg_file.read_text()) or {}
     sweep = cfg.get("sweep") or {}
-    return (cfg.get("env"), cfg.get("seed"), sweep.get("name"), sweep.get("configuration")) == \
-        (run["env"], run["seed"], run["sweep"], run["configuration"])
+    return cfg.get("env"), cfg.get("seed"), sweep.get("name"), sweep.get("configuration")
+
+
+def _exported_from(dst: Path, run: dict[str, Any]) -> bool:
+    """Whether the model at ``dst`` is this run's earlier export: its config names the run's sweep,
+    configuration, env and seed."""
+    return _export_origin(dst) == _run_origin(run)
 
 
 def _copy_model(src: Path, models_dir: Path, name: str) -> None:
@@ -781,11 +790,12 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
             raise ConfigError(f"--export-models: two rows would both be {dst} (rename a configuration)")
         copy = True  # False: the export already in models_dir stands
         if not has_model(pick):  # a recorded run: its model went with its trial dir
-            if _exported_from(dst, pick):  # ... but was exported before: the committed copy stands
+            origin = _export_origin(dst)  # (its config read once for all the row's runs)
+            if origin == _run_origin(pick):  # ... but was exported before: the committed copy stands
                 copy = False
             else:
                 # the candidates: the runs here, and the run an earlier stand-in export is of (kept there)
-                present = [r for r in runs if has_model(r) or _exported_from(dst, r)]
+                present = [r for r in runs if has_model(r) or _run_origin(r) == origin]
                 if not present:
                     row["reference_note"] = (f"the median seed {pick['seed']}'s model is not kept (a recorded run) "
                                              "and no run of this row is here: nothing exported"
