@@ -137,8 +137,8 @@ class PolicyAgent:
                 raise ConfigError(f"{label} was trained on {what}s {mine}, but {env_id} gives {theirs} (a different "
                                   "obs_mode or action_mode? evaluate.py --env-kwargs sets them)")
 
-    def predict(self, obs: np.ndarray, state: Any = None, episode_start: np.ndarray | None = None,
-                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+    def predict(self, obs: np.ndarray | dict[str, np.ndarray], state: Any = None,
+                episode_start: np.ndarray | None = None, deterministic: bool = True) -> tuple[np.ndarray, Any]:
         if isinstance(obs, dict):  # pixels: the images stay uint8 (SB3's policy scales them), as in training
             rms = self.obs_rms if isinstance(self.obs_rms, dict) else {}
             obs = {k: self._normalized(v, rms[k]) if k in rms else v for k, v in obs.items()}
@@ -153,18 +153,21 @@ class PolicyAgent:
                        self.clip_obs).astype(np.float32)
 
 
+def _mean_shape(rms: Any) -> tuple[int, ...] | None:
+    """The shape of a RunningMeanStd's mean; None where there is no mean (not statistics at all)."""
+    mean = getattr(rms, "mean", None)
+    return None if mean is None else np.shape(mean)
+
+
 def _check_stats(obs_rms: Any, space: Any, stats: Path, path: Path) -> None:
     """ConfigError unless the VecNormalize statistics fit the model's observations: one RunningMeanStd of the
     Box's shape, or (a Dict space) one per normalized key, of that key's shape."""
     if isinstance(obs_rms, dict):
-        spaces = getattr(space, "spaces", None)
-        bad = {k: np.shape(getattr(v, "mean", None)) for k, v in obs_rms.items()
-               if spaces is None or k not in spaces or np.shape(getattr(v, "mean", None)) != spaces[k].shape}
+        spaces = getattr(space, "spaces", None) or {}
+        bad = {k: _mean_shape(v) for k, v in obs_rms.items() if k not in spaces or _mean_shape(v) != spaces[k].shape}
         if bad:
             raise ConfigError(f"the VecNormalize statistics {stats} do not fit {path} (keys and shapes {bad} vs "
                               f"{space})")
-        return
-    shape = getattr(space, "shape", None)
-    if getattr(obs_rms, "mean", None) is None or np.shape(obs_rms.mean) != shape:
+    elif _mean_shape(obs_rms) is None or _mean_shape(obs_rms) != getattr(space, "shape", None):
         raise ConfigError(f"the VecNormalize statistics {stats} do not fit {path} (observation shape "
-                          f"{np.shape(getattr(obs_rms, 'mean', None))} vs {shape})")
+                          f"{_mean_shape(obs_rms)} vs {getattr(space, 'shape', None)})")
