@@ -696,6 +696,12 @@ def plot_profile(results: dict[str, Any], path: Path) -> None:
     plt.close(fig)
 
 
+def row_runs(results: dict[str, Any], row: dict[str, Any]) -> list[dict[str, Any]]:
+    """The runs a learned row of ``results`` sums up: its env, configuration, sweep and world."""
+    return [r for r in results["runs"] if r["env"] == row["env"] and r["configuration"] == row["configuration"]
+            and r["sweep"] == row["sweep"] and r["world_kwargs"] == row["world_kwargs"]]
+
+
 def median_run(runs: list[dict[str, Any]]) -> dict[str, Any]:
     """The run with the median score (the lower of the two middle ones for an even count; ties by seed)."""
     order = sorted(runs, key=lambda r: (r["score_value"], r["seed"]))
@@ -736,12 +742,6 @@ def _export_origin(dst: Path) -> tuple | None:
     return cfg.get("env"), cfg.get("seed"), sweep.get("name"), sweep.get("configuration")
 
 
-def _exported_from(dst: Path, run: dict[str, Any]) -> bool:
-    """Whether the model at ``dst`` is this run's earlier export: its config names the run's sweep,
-    configuration, env and seed."""
-    return _export_origin(dst) == _run_origin(run)
-
-
 def _copy_model(src: Path, models_dir: Path, name: str) -> None:
     """Copy the run's model at ``src`` into ``models_dir`` as ``name`` with its statistics, config and logs,
     replacing a model of that name whole."""
@@ -779,8 +779,7 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
     for row in results["rows"]:
         if row["kind"] != "learned" or len(row["seeds"]) < min_seeds:
             continue
-        runs = [r for r in results["runs"] if r["env"] == row["env"] and r["configuration"] == row["configuration"]
-                and r["sweep"] == row["sweep"] and r["world_kwargs"] == row["world_kwargs"]]
+        runs = row_runs(results, row)
         pick = median_run(runs)
         name = f"{row['agent'].replace('/', '-')}-{TIER_OF[row['env']]}"
         if row["severity"] is not None and row["severity"] != DEFAULT_SEVERITY:

@@ -47,7 +47,7 @@ def test_each_algorithm_has_its_median_seed_model_on_every_tier_of_the_committed
     committed interval."""
     import json
 
-    from pipeline.benchmark import median_run
+    from pipeline.benchmark import median_run, row_runs
 
     results = json.loads((MODELS.parent / "results" / "benchmark.json").read_text())
     checks = {c["model"]: c for c in results["reference_checks"]}
@@ -59,8 +59,6 @@ def test_each_algorithm_has_its_median_seed_model_on_every_tier_of_the_committed
         path = MODELS.parent / row["reference_model"]
         cfg = yaml.safe_load(path.with_name(path.stem + ".config.yaml").read_text())
         assert (cfg["env"], cfg["seed"], cfg["sweep"]["name"]) == (row["env"], row["reference_seed"], row["sweep"])
-        runs = [r for r in results["runs"] if (r["env"], r["configuration"], r["sweep"]) ==
-                (row["env"], row["configuration"], row["sweep"]) and r["world_kwargs"] == row["world_kwargs"]]
-        median = median_run(runs)["seed"]
+        median = median_run(row_runs(results, row))["seed"]
         assert row["reference_seed"] == median or f"the median seed {median}" in row["reference_note"], label
         assert checks[row["reference_model"]]["reproduced"], f"{label}: {checks[row['reference_model']]}"

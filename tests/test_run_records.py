@@ -240,13 +240,14 @@ def test_a_record_of_no_trial_of_the_sweep_and_runs_of_other_episodes_are_refuse
 
 
 def test_an_earlier_export_stands_only_for_its_own_run():
-    from pipeline.benchmark import _exported_from
+    from pipeline.benchmark import _export_origin, _run_origin
 
+    origin = _export_origin(ROOT / "models" / "ppo-hard.zip")
     run = {"env": "AmphibianHuntHard-v1", "seed": 2, "sweep": "benchmark-ppo", "configuration": "ppo"}
-    assert _exported_from(ROOT / "models" / "ppo-hard.zip", run)
+    assert origin == _run_origin(run)
     for key, value in (("seed", 3), ("sweep", "benchmark-robust"), ("configuration", "ppo-pixels"),
                        ("env", "AmphibianHuntLeaves-v1")):
-        assert not _exported_from(ROOT / "models" / "ppo-hard.zip", {**run, key: value}), key
+        assert origin != _run_origin({**run, key: value}), key
 
 
 def test_the_committed_records_stand_for_the_grids_trials_and_hold_the_curves_points():
