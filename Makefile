@@ -26,8 +26,8 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(PY) train.py --algo ppo --env AmphibianHunt-v1 --timesteps $(TIMESTEPS) --run-dir $(RUN_DIR) --force
-	$(PY) evaluate.py --agents servo,random,ppo=$(RUN_DIR)/model.zip$(REF_AGENTS) --env AmphibianHunt-v1 \
+	$(PY) train.py --algo ppo --env AmphibianHunt-v2 --timesteps $(TIMESTEPS) --run-dir $(RUN_DIR) --force
+	$(PY) evaluate.py --agents servo,random,ppo=$(RUN_DIR)/model.zip$(REF_AGENTS) --env AmphibianHunt-v2 \
 		--episodes $(EPISODES) --seed 10000 --out reports/make-run
 
 # `make sweep SWEEP=ppo-quick`: a grid of configs/sweeps/$(SWEEP).yaml on Ray Tune, then its report across seeds

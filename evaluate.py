@@ -147,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
                          "any of them joined by + "
                          "(servo:earliest_exit+imm+predict), ppo=PATH, sac=PATH; "
                          "default: servo,random (with --sweep: servo)")
-    ap.add_argument("--env", default=None, help="default: AmphibianHunt-v1 (with --sweep: the sweep's envs)")
+    ap.add_argument("--env", default=None, help="default: AmphibianHunt-v2 (with --sweep: the sweep's envs)")
     ap.add_argument("--episodes", type=int, default=None, help="default: 200 (with --sweep: the sweep file's)")
     ap.add_argument("--seed", type=int, default=None, help="first episode seed; default 10000 (or the sweep's)")
     ap.add_argument("--out", default=None, help="default: reports/latest (with --sweep: reports/sweep-NAME)")
@@ -231,7 +231,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise ConfigError(f"{'--video' if args.video else '--env-kwargs'} does not apply with --sweep")
             return evaluate_sweep_cli(args)
         specs = parse_agents(args.agents if args.agents is not None else "servo,random")
-        env_ids = _env_ids(args.env) or ["AmphibianHunt-v1"]
+        env_ids = _env_ids(args.env) or ["AmphibianHunt-v2"]
         episodes = args.episodes or 200
         seed = 10000 if args.seed is None else args.seed
         out = Path(args.out or "reports/latest")

@@ -1,6 +1,6 @@
 """Train PPO, SAC, TQC or CrossQ on an AmphibianHunt env (the native vector env through the SB3 adapter).
 
-    python train.py --algo {ppo,sac,tqc,crossq} --env AmphibianHunt-v1 [--config configs/ppo.yaml]
+    python train.py --algo {ppo,sac,tqc,crossq} --env AmphibianHunt-v2 [--config configs/ppo.yaml]
                     [--timesteps N] [--seed S] [--n-envs N] [--run-dir runs/NAME] [--resume CHECKPOINT]
                     [-p key=value ...]
     python train.py --sweep configs/sweeps/NAME.yaml [--run-dir runs/sweeps/NAME] [--address RAY_ADDRESS]
@@ -39,7 +39,7 @@ def _fail(message: str) -> int:
 
 
 # single-run flags and their defaults; None in the parser, so --sweep can tell which were given
-RUN_DEFAULTS = {"algo": "ppo", "env": "AmphibianHunt-v1", "seed": 0}
+RUN_DEFAULTS = {"algo": "ppo", "env": "AmphibianHunt-v2", "seed": 0}
 RUN_ONLY = ("algo", "env", "config", "timesteps", "seed", "n_envs", "resume", "force", "checkpoint_every",
             "eval_every", "eval_episodes", "env_kwargs", "threads")
 
@@ -48,7 +48,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap = _Parser(prog="train.py", description=__doc__.splitlines()[0])
     ap.add_argument("--algo", default=None,
                     help="ppo, sac, tqc or crossq (default ppo; tqc and crossq are sb3-contrib's)")
-    ap.add_argument("--env", default=None, help="registered env id (default AmphibianHunt-v1)")
+    ap.add_argument("--env", default=None, help="registered env id (default AmphibianHunt-v2)")
     ap.add_argument("--config", default=None, help="hyperparameter YAML keyed by env id")
     ap.add_argument("--timesteps", type=int, default=None, help="total env steps (default: the config's)")
     ap.add_argument("--seed", type=int, default=None, help="default 0")

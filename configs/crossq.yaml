@@ -20,3 +20,7 @@ AmphibianHuntEasy-v1: &crossq
     net_arch: {pi: [256, 256], qf: [256, 256]}
 AmphibianHunt-v1: *crossq
 AmphibianHuntHard-v1: *crossq
+# v2 (the error-controlled physics) trains with v1's settings
+AmphibianHuntEasy-v2: *crossq
+AmphibianHunt-v2: *crossq
+AmphibianHuntHard-v2: *crossq

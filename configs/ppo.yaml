@@ -1,5 +1,5 @@
 # PPO hyperparameters keyed by env id, in RL Baselines3 Zoo's format: `python -m rl_zoo3.train --algo ppo
-# --env AmphibianHunt-v1 --gym-packages envs -conf configs/ppo.yaml` trains on it unchanged, as does train.py
+# --env AmphibianHunt-v2 --gym-packages envs -conf configs/ppo.yaml` trains on it unchanged, as does train.py
 # (docs/integrations.md; tests/test_third_party.py runs both). Plain values only, never Python expressions,
 # and only keys both loaders read: n_envs, n_timesteps, policy, normalize, then SB3's PPO arguments.
 # `normalize` is VecNormalize's keywords: observations only (train.py never normalizes rewards; the Zoo's
@@ -25,9 +25,13 @@ AmphibianHuntEasy-v1: &ppo
     net_arch: {pi: [256, 256], vf: [256, 256]}
     log_std_init: -0.5
 AmphibianHunt-v1: *ppo
-AmphibianHuntHard-v1:
+AmphibianHuntHard-v1: &ppo_hard
   # hard keeps the setting its committed model was trained with (32 x 128, 3M steps; not yet rerun at 64 x 64)
   <<: *ppo
   n_envs: 32
   n_steps: 128
   n_timesteps: 3000000
+# v2 (the error-controlled physics) trains with v1's settings
+AmphibianHuntEasy-v2: *ppo
+AmphibianHunt-v2: *ppo
+AmphibianHuntHard-v2: *ppo_hard

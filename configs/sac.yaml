@@ -26,3 +26,7 @@ AmphibianHuntEasy-v1: &sac
     log_std_init: -3
 AmphibianHunt-v1: *sac
 AmphibianHuntHard-v1: *sac
+# v2 (the error-controlled physics) trains with v1's settings
+AmphibianHuntEasy-v2: *sac
+AmphibianHunt-v2: *sac
+AmphibianHuntHard-v2: *sac

@@ -22,3 +22,7 @@ AmphibianHuntEasy-v1: &tqc
     n_critics: 2
 AmphibianHunt-v1: *tqc
 AmphibianHuntHard-v1: *tqc
+# v2 (the error-controlled physics) trains with v1's settings
+AmphibianHuntEasy-v2: *tqc
+AmphibianHunt-v2: *tqc
+AmphibianHuntHard-v2: *tqc

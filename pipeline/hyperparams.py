@@ -29,13 +29,14 @@ __all__ = ["ALGO_NAMES", "ConfigError", "TIER_OF", "read_yaml"]
 
 def load_hyperparams(path: str | Path, env_id: str) -> dict[str, Any]:
     """The file's mapping for ``env_id``; an assumption-ladder tier without its own entry trains with its base
-    tier's (AmphibianHuntErratic-v1 with AmphibianHunt-v1's: the same body, time limit and observation)."""
-    from envs.hunt.scenarios import SCENARIOS
+    tier's at the same version (AmphibianHuntErratic-v2 with AmphibianHunt-v2's: the same body, time limit and
+    observation)."""
+    from envs.hunt.scenarios import SCENARIOS, env_id as tier_id, version_of
 
     data = read_yaml(path)
     key = env_id
     if isinstance(data, dict) and key not in data and key in TIER_OF and "base" in SCENARIOS[TIER_OF[key]]:
-        key = SCENARIOS[SCENARIOS[TIER_OF[key]]["base"]]["id"]
+        key = tier_id(SCENARIOS[TIER_OF[key]]["base"], version_of(key))
     if not isinstance(data, dict) or key not in data or not isinstance(data[key], dict):
         raise ConfigError(f"config {path} has no mapping for env id {env_id!r}")
     return dict(data[key])

@@ -1,15 +1,15 @@
 """The env's physics is converged: every step along real trajectories is the creature's true motion.
 
-Each env step (40 RK4 substeps of 0.5 ms, contacts located inside them) is re-integrated from the same state
-and torque by `CreatureModel.step` at 0.1 ms, whose own convergence is checked against 0.05 ms.
-Trajectories: the servo, the committed PPO policy, uniform random and bang-bang torques, on every base tier
-and on the current tier, whose moving water (held over each step) the reference takes too. Captures are
-checked against the insects' closest approach to the reference tip path.
+Each env step is re-integrated from the same state and torque by `CreatureModel.step` in RK4 steps of
+0.1 ms, whose own convergence is checked against 0.05 ms. Both versions: v1 (40 RK4 substeps of 0.5 ms) on
+every base tier and the current tier, whose moving water (held over each step) the reference takes too; v2
+(error-controlled ROS34PW2 steps) on every tier it registers. Contacts are located inside the steps.
+Trajectories: the servo, the committed PPO policy (the base tier's on a ladder tier), uniform random and
+bang-bang torques. Captures are checked against the insects' closest approach to the reference tip path.
 """
 
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -19,10 +19,13 @@ from agents.policy import PolicyAgent
 from envs.creature import CreatureModel
 from envs.hunt import HuntingEnv
 from envs.hunt.layout import N_DOF
+from envs.hunt.scenarios import SCENARIOS, VERSIONS
 from envs.world.current import current_at
 
 TIERS = ("easy", "standard", "hard", "current")  # current: the water moves (the drag's other kernel)
 POLICIES = ("servo", "ppo", "random", "bang")
+# (version, tiers, steps per trajectory): v2 on every tier
+RECORDS = ((1, TIERS, 150), (2, tuple(SCENARIOS), 100))
 MODELS = Path(__file__).resolve().parents[1] / "models"
 REF_SUBSTEPS = 200  # 0.1 ms
 POSITION_BAR = 1e-3  # m per env step, tip and body
@@ -34,16 +37,16 @@ def _policy(name, env, rng, tier):
         agent = VisualServoAgent.from_env(env)
         return lambda obs, start: agent.predict(obs, episode_start=np.array([start]))[0]
     if name == "ppo":
-        policy = PolicyAgent.load(MODELS / f"ppo-{'hard' if tier == 'current' else tier}.zip")
+        policy = PolicyAgent.load(MODELS / f"ppo-{SCENARIOS[tier].get('base', tier)}.zip")
         return lambda obs, start: policy.predict(obs[None])[0][0]
     if name == "random":
         return lambda obs, start: rng.uniform(-1, 1, N_DOF)
     return lambda obs, start: np.sign(rng.uniform(-1, 1, N_DOF))
 
 
-def record(tier: str, policy: str, steps: int, seed: int) -> dict[str, np.ndarray]:
+def record(tier: str, policy: str, steps: int, seed: int, version: int = 1) -> dict[str, np.ndarray]:
     """States, torques, insects (at the step's start) and the env's result of every step."""
-    env = HuntingEnv(tier)
+    env = HuntingEnv(tier, **VERSIONS[version])
     rng = np.random.default_rng(seed)
     act = _policy(policy, env, rng, tier)
     obs, _ = env.reset(seed=seed)
@@ -78,29 +81,29 @@ def record(tier: str, policy: str, steps: int, seed: int) -> dict[str, np.ndarra
 
 @pytest.fixture(scope="module")
 def trajectories():
-    return {(t, p): record(t, p, 150, seed=7 + i) for i, (t, p) in
-            enumerate((t, p) for t in TIERS for p in POLICIES)}
+    cases = [(v, t, p, n) for v, tiers, n in RECORDS for t in tiers for p in POLICIES]
+    return {(f"v{v}", t, p): record(t, p, n, seed=7 + i, version=v) for i, (v, t, p, n) in enumerate(cases)}
 
 
 def test_the_reference_itself_is_converged(trajectories):
     """0.1 ms against 0.05 ms: the tip and the body agree to 1e-6 m on every recorded step."""
-    for (tier, policy), tr in trajectories.items():
+    for key, tr in trajectories.items():
         m = tr["model"]
         a = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, REF_SUBSTEPS, flow=tr["flow"])[0]
         b = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, 2 * REF_SUBSTEPS, flow=tr["flow"])[0]
         tip = np.linalg.norm(m.tip_position(a) - m.tip_position(b), axis=-1).max()
         body = np.abs(a[:, :3] - b[:, :3]).max()
-        assert tip <= 1e-6 and body <= 1e-6, (tier, policy, tip, body)
+        assert tip <= 1e-6 and body <= 1e-6, (key, tip, body)
 
 
 def test_every_env_step_follows_the_reference(trajectories):
     """Worst tip and body position error of one env step against the 0.1 ms reference: <= 1 mm."""
-    for (tier, policy), tr in trajectories.items():
+    for key, tr in trajectories.items():
         m = tr["model"]
         ref = m.step(tr["q"], tr["qd"], tr["tau"], 0.02, REF_SUBSTEPS, flow=tr["flow"])[0]
         tip = np.linalg.norm(m.tip_position(tr["q1"]) - m.tip_position(ref), axis=-1)
         body = np.linalg.norm(tr["q1"][:, :3] - ref[:, :3], axis=-1)
-        assert tip.max() <= POSITION_BAR and body.max() <= POSITION_BAR, (tier, policy, tip.max(), body.max())
+        assert tip.max() <= POSITION_BAR and body.max() <= POSITION_BAR, (key, tip.max(), body.max())
 
 
 def _reference_closest(tr) -> np.ndarray:
@@ -126,24 +129,25 @@ def _reference_closest(tr) -> np.ndarray:
 def test_captures_are_decided_on_the_true_tip_path(trajectories):
     """Every catch has the reference path within capture_radius (+ 1 mm) of the insect, and every insect
     the reference path brings within capture_radius (- 1 mm) is caught; there were catches to check."""
-    n_caught = 0
-    for (tier, policy), tr in trajectories.items():
+    n_caught = {"v1": 0, "v2": 0}
+    for key, tr in trajectories.items():
         closest = _reference_closest(tr)
         caught = tr["alive"] & ~tr["alive1"] & tr["inside1"]  # the others left the arena (lost)
         r = tr["radius"]
-        assert np.all(closest[caught] <= r + CAPTURE_TOL), (tier, policy, closest[caught].max())
+        assert np.all(closest[caught] <= r + CAPTURE_TOL), (key, closest[caught].max())
         must = tr["alive"] & (closest <= r - CAPTURE_TOL)
-        assert np.all(caught[must]), (tier, policy)
+        assert np.all(caught[must]), key
         assert caught.sum() == tr["captures"].sum()
-        n_caught += int(caught.sum())
-    assert n_caught >= 3
+        n_caught[key[0]] += int(caught.sum())
+    assert min(n_caught.values()) >= 3, n_caught
 
 
-def test_a_strike_from_rest_near_the_jaw_limit_stops_at_the_limit():
+@pytest.mark.parametrize("version", sorted(VERSIONS))
+def test_a_strike_from_rest_near_the_jaw_limit_stops_at_the_limit(version):
     """Full-force tongue strike from rest with q6 0.1 mm above its lower limit: the contact is resolved
     inside the step, so one env step moves the tongue as far as the 0.1 ms reference does."""
     for tier in TIERS:
-        env = gym.make(f"AmphibianHunt{'' if tier == 'standard' else tier.capitalize()}-v1").unwrapped
+        env = HuntingEnv(tier, **VERSIONS[version])
         env.reset(seed=0)
         s = env.state
         q = s["q"].copy()
@@ -161,9 +165,11 @@ def test_a_strike_from_rest_near_the_jaw_limit_stops_at_the_limit():
         assert 0.0 < env.state["q"][6] < 0.15  # the tongue went out, not to its 15 cm limit in one step
 
 
-def test_energy_is_kept_without_water_damping_or_torque():
-    """Water and joint damping off, tau = 0, limits off, 5 s in env steps of 20 ms (40 substeps): the total
-    energy drifts by at most 1e-4 of the kinetic energy scale."""
+@pytest.mark.parametrize("method, bar", [("rk4", 1e-4), ("rosw", 2e-3)])
+def test_energy_is_kept_without_water_damping_or_torque(method, bar):
+    """Water and joint damping off, tau = 0, limits off, 5 s in env steps of 20 ms: the total energy drifts by
+    at most ``bar`` of the kinetic energy scale (RK4 in 40 substeps: 1e-4; ROS34PW2 at v2's tolerance, which
+    is not symplectic and steps 4-5 times per 20 ms: 2e-3, measured 7.8e-4)."""
     base = CreatureModel().params
     m = CreatureModel(base.replace(water_density=0.0, joint_damping=(0.0,) * N_DOF))
     rng = np.random.default_rng(3)
@@ -173,14 +179,16 @@ def test_energy_is_kept_without_water_damping_or_torque():
     scale = m.energy(q, qd)[0]
     worst = 0.0
     for _ in range(250):
-        q, qd = m.step(q, qd, np.zeros(N_DOF), 0.02, 40, water=False, limits=False)
+        q, qd = m.step(q, qd, np.zeros(N_DOF), 0.02, 40, water=False, limits=False, method=method,
+                       tol=VERSIONS[2]["integrator_tol"])
         worst = max(worst, float(np.max(np.abs(m.total_energy(q, qd) - e0) / scale)))
-    assert worst <= 1e-4
+    assert worst <= bar
 
 
-def test_velocity_mode_and_the_servo_stay_stable_on_every_tier():
+@pytest.mark.parametrize("version", sorted(VERSIONS))
+def test_velocity_mode_and_the_servo_stay_stable_on_every_tier(version):
     for tier in TIERS:
-        env = HuntingEnv(tier, action_mode="velocity")
+        env = HuntingEnv(tier, action_mode="velocity", **VERSIONS[version])
         env.reset(seed=1)
         rng = np.random.default_rng(1)
         for _ in range(200):

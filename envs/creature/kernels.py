@@ -255,6 +255,39 @@ T_REST = 1e-7  # s: a hop off a limit shorter than this counts as resting on it 
 HELD_FRAC = 1e-3  # a resting coordinate that passes its limit within this fraction of a step is held
 H_MIN = 1e-9  # s: the shortest step an event or a lift-off may cut a step down to
 
+# Integrators (`advance`'s ``method``): RK4, v1's classical RK4 in fixed steps; ROSW, v2's ROS34PW2 with its
+# embedded error estimate, the step chosen per env so the estimate stays within ``tol``.
+RK4, ROSW = 0, 1
+
+
+def _rosw_tableau():
+    """ROS34PW2 (Rang & Angermann 2005, BIT 45:761): a 4-stage L-stable Rosenbrock-W pair of order 3(2), in
+    the transformed form of Hairer & Wanner (1996, IV.7, eq. 7.25) that needs no product with J: stage
+    (1/(h gamma) - J) u_i = f(y0 + sum_j A_ij u_j) + sum_j C_ij u_j / h, y1 = y0 + sum_i M_i u_i; E the
+    difference of the two solutions' weights (the error estimate). A W-method keeps its order with any J:
+    ours holds only the stiff part, the muscles' damping."""
+    g = 4.3586652150845900e-01
+    alpha = np.zeros((4, 4))
+    alpha[1, 0] = 8.7173304301691801e-01
+    alpha[2, 0], alpha[2, 1] = 8.4457060015369423e-01, -1.1299064236484185e-01
+    alpha[3, 2] = 1.0
+    gam = np.diag([g] * 4)
+    gam[1, 0] = -8.7173304301691801e-01
+    gam[2, 0], gam[2, 1] = -9.0338057013044082e-01, 5.4180672388095326e-02
+    gam[3, 0], gam[3, 1], gam[3, 2] = 2.4212380706095346e-01, -1.2232505839045147e+00, 5.4526025533510214e-01
+    b = np.array([2.4212380706095346e-01, -1.2232505839045147e+00, 1.5452602553351020e+00, 4.3586652150845900e-01])
+    b_hat = np.array([3.7810903145819369e-01, -9.6042292212423178e-02, 5.0e-01, 2.1793326075422950e-01])
+    inv = np.linalg.inv(gam)
+    return g, alpha @ inv, np.diag(1.0 / np.diag(gam)) - inv, b @ inv, (b - b_hat) @ inv
+
+
+RW_GAMMA, RW_A, RW_C, RW_M, RW_E = _rosw_tableau()
+RW_STAGES = 4
+# m per unit of each coordinate in the error norm: 1 for the prismatic ones (m); the lever from the revolute
+# jaw (q5) and tongue (q7) pitch to the tip (about the tongue's reach out, 0.15 m) for the angles
+ERR_SCALE = np.array([1.0, 1.0, 1.0, 0.15, 1.0, 0.15, 1.0])
+SAFETY, GROW_MAX, SHRINK_MIN = 0.9, 4.0, 0.2  # the step-size controller's (Hairer, Norsett & Wanner II.4)
+
 
 @numba.njit(cache=True)
 def _stages(tau, body, water, h, work) -> bool:
@@ -280,6 +313,94 @@ def _stages(tau, body, water, h, work) -> bool:
         q1[i] = q0[i] + h * (v0[i] + h * (k0[i] + k1[i] + k2[i]) / 6.0)
         v1[i] = v0[i] + h * (k0[i] + 2.0 * k1[i] + 2.0 * k2[i] + k3[i]) / 6.0
     return ok
+
+
+@numba.njit(cache=True)
+def _stages_w(tau, body, water, h, tol, work) -> float:
+    """One ROS34PW2 step of h from work's (q0, v0) into its (q1, v1), work.lock held; work.k0 must hold
+    a(q0, v0). Returns the error estimate over ``tol`` (a step is accepted at <= 1; inf where a stage is not
+    finite), or -1.0 if D is singular.
+
+    J, the part of the Jacobian the stages solve with, is the damping's: d(q')/dv = I, d(v')/dv = -D0^-1 B
+    (D0 = D(q0), B the joint damping; the muscles' 0.3-0.5 ms modes that make explicit steps short). Each
+    stage's system (1/(h gamma) - J) (u_q, u_v) = (r_q, r_v) then reduces to one 7x7 solve,
+    (D0 + h gamma B) u_v = h gamma D0 r_v, u_q = h gamma (r_q + u_v), factored once per step; the held
+    coordinates drop out of it (their rows are the identity, their increments zero)."""
+    q0, v0, q1, v1, qa, va, lock = work.q0, work.v0, work.q1, work.v1, work.qa, work.va, work.lock
+    D0, W, uq, uv, e, f = work.D0, work.W, work.uq, work.uv, work.e, work.k1
+    damp = body.damping
+    hg = h * RW_GAMMA
+    inertia(q0, body, D0)
+    for i in range(N):
+        for j in range(N):
+            W[i, j] = 0.0 if (lock[i] or lock[j]) else D0[i, j]
+        W[i, i] = 1.0 if lock[i] else D0[i, i] + hg * damp[i]
+    if not cholesky_factor(W):
+        return -1.0
+    ok = True
+    for st in range(RW_STAGES):
+        if st == 0:
+            for i in range(N):
+                qa[i] = q0[i]
+                va[i] = v0[i]
+                f[i] = work.k0[i]
+        else:
+            for i in range(N):
+                sq = q0[i]
+                sv = v0[i]
+                for j in range(st):
+                    sq += RW_A[st, j] * uq[j, i]
+                    sv += RW_A[st, j] * uv[j, i]
+                qa[i] = sq
+                va[i] = sv
+            ok &= locked_accel(qa, va, tau, body, water, work.flow, lock, f)
+        # right-hand sides: r_q (in work.k2), r_v (in f)
+        rq = work.k2
+        for i in range(N):
+            cq = va[i]
+            cv = f[i]
+            for j in range(st):
+                cq += RW_C[st, j] / h * uq[j, i]
+                cv += RW_C[st, j] / h * uv[j, i]
+            rq[i] = 0.0 if lock[i] else cq
+            f[i] = 0.0 if lock[i] else cv
+        for i in range(N):
+            acc = 0.0
+            for j in range(N):
+                acc += D0[i, j] * f[j]
+            e[i] = 0.0 if lock[i] else hg * acc
+        cholesky_back(W, e, uv[st])
+        for i in range(N):
+            uq[st, i] = 0.0 if lock[i] else hg * (rq[i] + uv[st, i])
+    if not ok:
+        return -1.0
+    err = 0.0
+    for i in range(N):
+        sq = q0[i]
+        sv = v0[i]
+        eq = 0.0
+        ev = 0.0
+        for j in range(RW_STAGES):
+            sq += RW_M[j] * uq[j, i]
+            sv += RW_M[j] * uv[j, i]
+            eq += RW_E[j] * uq[j, i]
+            ev += RW_E[j] * uv[j, i]
+        q1[i] = sq
+        v1[i] = sv
+        # a position error, and a velocity error's position over the step (both m at the tip)
+        x = ERR_SCALE[i] * (abs(eq) + h * abs(ev)) / tol
+        err = x if (x > err or not math.isfinite(x)) else err
+    return err if math.isfinite(err) else math.inf
+
+
+@numba.njit(cache=True)
+def _take(method, tau, body, water, h, tol, work) -> bool:
+    """One step of h by ``method`` (RK4 or ROSW) from work's start into its end; False if D is singular."""
+    if method == RK4:
+        work.stats[1] += 3.0
+        return _stages(tau, body, water, h, work)
+    work.stats[1] += RW_STAGES - 1
+    return _stages_w(tau, body, water, h, tol, work) >= 0.0
 
 
 @numba.njit(cache=True, inline="always")
@@ -346,9 +467,13 @@ def _first_exit(q0, v0, q1, v1, h, lo, hi) -> float:
 # (the end velocity before any impact), a (the acceleration at the current state), au0 (each held
 # coordinate's outward push when it was held), au1 (scratch), lock (held coordinates), first (held in the
 # first round: pushed out with nothing else held), meta (meta[0]: 1.0 when a carries over to the next step,
-# 0.0 to compute it afresh). Callers read q0, v0 and v_end for the step's dense output.
+# 0.0 to compute it afresh; meta[1]: ROSW's proposed next step, s; meta[2]: the env's first step of an
+# interval, s: `envs.hunt.core._hunt_physics`), flow (the water's
+# velocity), D0, W, uq, uv (ROSW: D at the step's start, the factored stage matrix, each stage's increments),
+# stats (stats[0] steps taken, stats[1] forward-dynamics evaluations, stats[2] steps rejected: counters the
+# benchmarks read). Callers read q0, v0 and v_end for the step's dense output.
 Work = namedtuple("Work", ["D", "Minv", "e", "k1", "k2", "k3", "k0", "qa", "va", "q0", "v0", "q1", "v1", "v_end",
-                           "a", "au0", "au1", "lock", "first", "meta", "flow"])
+                           "a", "au0", "au1", "lock", "first", "meta", "flow", "D0", "W", "uq", "uv", "stats"])
 
 
 @numba.njit(cache=True)
@@ -357,7 +482,8 @@ def make_work():
     return Work(np.empty((N, N)), np.empty((N, N)), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
                 np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
                 np.empty(N), np.empty(N), np.zeros(N), np.zeros(N), np.zeros(N, dtype=np.bool_),
-                np.zeros(N, dtype=np.bool_), np.zeros(1), np.zeros(3))
+                np.zeros(N, dtype=np.bool_), np.zeros(3), np.zeros(3), np.empty((N, N)), np.empty((N, N)),
+                np.empty((RW_STAGES, N)), np.empty((RW_STAGES, N)), np.zeros(3))
 
 
 @numba.njit(cache=True)
@@ -401,8 +527,55 @@ def _start_accel(q, v, tau, body, water, limits, h, work) -> bool:
 
 
 @numba.njit(cache=True)
-def advance(q, v, tau, body, water, limits, h, work):
-    """One RK4 step of h seconds from (q, v), in place, tau held. Returns (status, h taken).
+def _controlled(tau, body, water, limits, h, tol, work):
+    """A ROS34PW2 step from work's start, retaken shorter until its error estimate is within tol. Returns
+    (h taken, False if D is singular); work.meta[1] gets the next step's proposal (the elementary
+    controller: h (0.9 / err)^(1/3), between 0.2 and 4 times h; the embedded solution is of order 2).
+
+    A step that ends within two steps' travel of a limit (``limits``) is held to NEAR_LIMIT_TOL of tol:
+    the order in which two coordinates reach their limits decides the impacts' outcome (a plastic impact
+    on one moves the others through D), so the approach to a contact is integrated as finely as the
+    reference's, and the impact is located where the reference locates it."""
+    while True:
+        work.stats[1] += RW_STAGES - 1
+        err = _stages_w(tau, body, water, h, tol, work)
+        if err < 0.0:
+            return h, False
+        if limits and err <= 1.0 and _nears_limit(work, body, h):
+            err /= NEAR_LIMIT_TOL
+        if err <= 1.0 or h <= H_MIN:
+            break
+        work.stats[2] += 1.0
+        h = max(h * max(SHRINK_MIN, SAFETY * err ** (-1.0 / 3.0)), H_MIN)
+    grow = GROW_MAX if err <= (SAFETY / GROW_MAX) ** 3 else SAFETY * err ** (-1.0 / 3.0)
+    work.meta[1] = h * grow
+    return h, True
+
+
+NEAR_LIMIT_TOL = 0.01  # of tol: the error allowed on a step that ends near a limit (`_controlled`)
+
+
+@numba.njit(cache=True)
+def _nears_limit(work, body, h) -> bool:
+    """Whether a free coordinate ends the step (work.q1, work.v1) within 2 h of travel of the limit it moves
+    toward."""
+    q1, v1, lock = work.q1, work.v1, work.lock
+    lo, hi = body.q_lower, body.q_upper
+    for i in range(N):
+        if lock[i]:
+            continue
+        reach = 2.0 * h * v1[i]
+        if (reach > 0.0 and q1[i] + reach >= hi[i]) or (reach < 0.0 and q1[i] + reach <= lo[i]):
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def advance(q, v, tau, body, water, limits, h, work, method, tol):
+    """One step of at most h seconds from (q, v), in place, tau held. Returns (status, h taken).
+
+    ``method`` RK4: a classical RK4 step of h (v1). ROSW: a ROS34PW2 step (`_stages_w`), shortened until its
+    error estimate is within ``tol`` (m at the tip), and work.meta[1] the step the controller proposes next.
 
     Joint limits (``limits``: the body's q_lower, q_upper): a coordinate that rests on a limit and is pushed
     outward is held there (`_start_accel`); one the step carries past a limit (or to a turning point past it)
@@ -417,6 +590,7 @@ def advance(q, v, tau, body, water, limits, h, work):
     a, au0, au1, lock, first, meta = work.a, work.au0, work.au1, work.lock, work.first, work.meta
     lifted = False
     if meta[0] == 0.0:
+        work.stats[1] += 1.0
         if not _start_accel(q, v, tau, body, water, limits, h, work):
             return SINGULAR, 0.0
         meta[0] = 1.0
@@ -424,8 +598,13 @@ def advance(q, v, tau, body, water, limits, h, work):
         q0[i] = q[i]
         v0[i] = v[i]
         k0[i] = a[i]
+    work.stats[0] += 1.0
     while True:
-        ok = _stages(tau, body, water, h, work)
+        if method == RK4:
+            ok = _take(method, tau, body, water, h, tol, work)
+        else:
+            h, ok = _controlled(tau, body, water, limits, h, tol, work)
+        work.stats[1] += 1.0
         ok &= locked_accel(q1, v1, tau, body, water, work.flow, lock, a)
         if not ok:
             return SINGULAR, 0.0
@@ -464,6 +643,7 @@ def advance(q, v, tau, body, water, limits, h, work):
                 any_here |= lock[i] and (first[i] == (rnd == 0)) and au0[i] != 0.0
             if not any_here:
                 continue
+            work.stats[1] += 1.0
             ok = accel(q1, v1, tau, body, water, work.flow, au1) if rnd == 0 else locked_accel(
                 q1, v1, tau, body, water, work.flow, first, au1)
             if not ok:
@@ -476,7 +656,7 @@ def advance(q, v, tau, body, water, limits, h, work):
         lifted = frac < 1.0
         if lifted:
             h = max(frac * h, H_MIN)
-            if not _stages(tau, body, water, h, work):
+            if not _take(method, tau, body, water, h, tol, work):
                 return SINGULAR, 0.0
     for i in range(N):
         v_end[i] = v1[i]
@@ -494,7 +674,7 @@ def advance(q, v, tau, body, water, limits, h, work):
             frac = min(frac, _first_exit(q0[i], v0[i], q1[i], v1[i], h, lo[i], hi[i]))
         if frac <= 1.0:
             h = max(frac * h, H_MIN)
-            ok = _stages(tau, body, water, h, work)
+            ok = _take(method, tau, body, water, h, tol, work)
             # the coordinates the retaken step brings to (or within rounding of) their limits hit them now
             for i in range(N):
                 span = 1e-9 * (hi[i] - lo[i])
@@ -520,37 +700,90 @@ def advance(q, v, tau, body, water, limits, h, work):
     return OK, h
 
 
-@numba.njit(cache=True)
-def batch_integrate(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW):
-    """Advance every state (Q[b], QD[b]) in place by dt in RK4 steps of dt / n_sub, TAU[b] and the water's
-    velocity FLOW[b] (B, 3) held; body the (1,) `BODY` record array. Returns (status, batch index).
+@numba.njit(cache=True, inline="always")
+def fit_step(h, remaining):
+    """The next step toward an interval's end ``remaining`` s away from a proposal of h: the rest when it
+    is within h, half of it when it is within 2 h (no sliver of a last step), else h."""
+    if h >= remaining:
+        return remaining
+    if 2.0 * h > remaining:
+        return 0.5 * remaining
+    return h
+
+
+def batch_integrate(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, tol, stats):
+    """Advance every state (Q[b], QD[b]) in place by dt, TAU[b] and the water's velocity FLOW[b] (B, 3) held;
+    body the (1,) `BODY` record array. ``method`` RK4: steps of dt / n_sub; ROSW: error-controlled steps
+    within ``tol`` (m at the tip), the first of dt / n_sub. stats (3,) adds the steps taken, the
+    forward-dynamics evaluations and the steps rejected. Returns (status, batch index).
 
     Joint limits as in `advance` (an event shortens its step; the next steps keep the length); a state that
-    starts outside its limits is first clamped into them.
+    starts outside its limits is first clamped into them. Batches of at least `PARALLEL_MIN_STATES` run in
+    parallel chunks (each state's result is the same at any thread count: states do not interact).
     """
+    B = Q.shape[0]
+    n_chunks = 1 if B < PARALLEL_MIN_STATES else min(B, 4 * numba.get_num_threads())
+    out = np.zeros((n_chunks, 2), dtype=np.int64)
+    counts = np.zeros((n_chunks, 3))
+    if n_chunks == 1:
+        _integrate_chunk(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, tol, 0, B, out[0], counts[0])
+    else:
+        _integrate_parallel(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, tol, out, counts)
+    stats += counts.sum(axis=0)
+    for c in range(n_chunks):
+        if out[c, 0] != OK:
+            return int(out[c, 0]), int(out[c, 1])
+    return OK, -1
+
+
+PARALLEL_MIN_STATES = 64  # below, threads cost more than they save
+
+
+@numba.njit(cache=True)
+def _integrate_chunk(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, tol, lo, hi, out, counts):
+    """`batch_integrate` on states lo..hi: out gets (status, first failing index), counts the stats."""
     rec = body[0]
     work = make_work()
     h = dt / n_sub
-    for b in range(Q.shape[0]):
+    out[0], out[1] = OK, -1
+    for b in range(lo, hi):
         q, v, tau = Q[b], QD[b], TAU[b]
         if not (_all_finite(q) and _all_finite(v) and _all_finite(tau)):
-            return NONFINITE, b
+            out[0], out[1] = NONFINITE, b
+            break
         if limits and not _enforce_limits(q, v, rec, work):
-            return SINGULAR, b
+            out[0], out[1] = SINGULAR, b
+            break
         work.meta[0] = 0.0
+        work.meta[1] = h
         for i in range(3):
             work.flow[i] = FLOW[b, i]
         t = 0.0
         steps = 0
+        status = OK
         while dt - t > 1e-9 * h:
-            status, taken = advance(q, v, tau, rec, water, limits, min(h, dt - t), work)
+            h_try = min(h, dt - t) if method == RK4 else fit_step(work.meta[1], dt - t)
+            status, taken = advance(q, v, tau, rec, water, limits, h_try, work, method, tol)
             if status != OK:
-                return status, b
+                break
             t += taken
             steps += 1
             if steps > MAX_STEPS:
-                return STALLED, b
-    return OK, -1
+                status = STALLED
+                break
+        if status != OK:
+            out[0], out[1] = status, b
+            break
+    for i in range(3):
+        counts[i] += work.stats[i]
+
+
+@numba.njit(cache=True, parallel=True)
+def _integrate_parallel(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, tol, out, counts):
+    B, n_chunks = Q.shape[0], out.shape[0]
+    for c in numba.prange(n_chunks):
+        _integrate_chunk(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, tol, c * B // n_chunks,
+                         (c + 1) * B // n_chunks, out[c], counts[c])
 
 
 # ---- batched accessors: one loop each over the generated single-state kernels; body the (1,) BODY record ----

@@ -26,6 +26,7 @@ def _states(name: str, x: object, size: int = N_DOF) -> np.ndarray:
 
 
 _ONE = (N_DOF,)
+METHODS = {"rk4": K.RK4, "rosw": K.ROSW}  # `CreatureModel.step`'s integrators
 
 
 def _check_finite(**arrays: np.ndarray) -> None:
@@ -234,8 +235,14 @@ class CreatureModel:
         water: bool = True,
         limits: bool = True,
         flow: np.ndarray | None = None,
+        method: str = "rk4",
+        tol: float = 2e-5,
+        stats: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Advance (q, qd) by ``dt`` seconds with tau held constant, in ``n_substeps`` classical RK4 steps.
+        """Advance (q, qd) by ``dt`` seconds with tau held constant: ``method`` "rk4", in ``n_substeps``
+        classical RK4 steps (v1); "rosw", in error-controlled ROS34PW2 steps whose error estimate stays within
+        ``tol`` (m at the tip; the first step dt / n_substeps). ``stats`` (3,) float64, if given, adds the steps
+        taken, the forward-dynamics evaluations and the rejected steps.
 
         ``water`` adds buoyancy and drag (when the params have them), the drag relative to the water's
         velocity ``flow`` (3,) or (..., 3), m/s, held over dt (a current; None: still water); ``limits``
@@ -247,13 +254,22 @@ class CreatureModel:
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
         if not (isinstance(n_substeps, int | np.integer) and n_substeps >= 1):
             raise ValueError(f"n_substeps must be an integer >= 1, got {n_substeps!r}")
+        if method not in METHODS:
+            raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
+        if not (isinstance(tol, int | float) and 1e-12 <= tol <= 1e-2):
+            raise ValueError(f"tol must be a number of metres in [1e-12, 1e-2], got {tol!r}")
+        if stats is None:
+            stats = np.zeros(3)
+        elif not (isinstance(stats, np.ndarray) and stats.shape == (3,) and stats.dtype == np.float64):
+            raise ValueError("stats must be a (3,) float64 array (steps, evaluations, rejected)")
         if flow is not None and not (water and self._water):
             raise ValueError("flow needs water=True and a creature with water terms (the drag it acts through)")
         q, qd, tau = _states("q", q), _states("qd", qd), _states("tau", tau)
         batch, (Q, QD, TAU) = _flat(q, qd, tau)
         q_out, qd_out = Q.copy(), QD.copy()  # integrated in place
         status, idx = K.batch_integrate(q_out, qd_out, TAU, self._body, bool(water and self._water), bool(limits),
-                                        float(dt), int(n_substeps), _flow(flow, batch))
+                                        float(dt), int(n_substeps), _flow(flow, batch), METHODS[method], float(tol),
+                                        stats)
         self._raise(status, idx, Q, QD, TAU)
         return q_out.reshape(*batch, N_DOF), qd_out.reshape(*batch, N_DOF)
 

@@ -43,6 +43,10 @@ MAX_FATIGUE = 100.0  # 1/J: HuntConfig.fatigue, a 10 mJ stamina (one strike's wo
 ACTION_MODES = ("torque", "velocity")
 OBS_MODES = ("features", "pixels", "state", "measurements")
 REWARD_MODES = ("shaped", "sparse")
+# the physics' integrator: "rk4", v1's fixed RK4 steps (physics_substeps of them); "rosw", v2's
+# error-controlled ROS34PW2 steps within integrator_tol (docs/model.md, "Integration and joint limits")
+INTEGRATORS = ("rk4", "rosw")
+MIN_INTEGRATOR_TOL, MAX_INTEGRATOR_TOL = 1e-9, 1e-3  # m: below, steps of ns; above, the 1 mm bar itself
 
 
 @dataclass(frozen=True)
@@ -57,6 +61,12 @@ class HuntConfig:
     # RK4 steps per control period, joint-limit contacts located inside them: 40 x 0.5 ms keeps every step
     # of the servo, PPO and random actions within 1 mm of the 0.1 ms reference (docs/model.md)
     physics_substeps: int = 40
+    # the integrator: "rk4" (v1's; the -v1 ids) or "rosw" (v2's error-controlled step; the -v2 ids set it),
+    # and "rosw"'s error tolerance per integrator step, m at the tip (1e-4 keeps every env step of the servo,
+    # PPO, random and bang-bang torques within 0.3 mm of the 0.1 ms reference: docs/model.md); rosw's first
+    # step of an episode is control_dt / physics_substeps, the controller's from there on
+    integrator: str = "rk4"
+    integrator_tol: float = 1e-4
     tau_limit: tuple[float, ...] = TAU_LIMIT
     velocity_limit: tuple[float, ...] = VELOCITY_LIMIT
     velocity_gain: float = 50.0  # 1/s, velocity mode's computed-torque loop
@@ -86,7 +96,7 @@ class HuntConfig:
             raise ValueError(f"{n}.creature must be a CreatureParams, a dict of its fields or None, "
                              f"got {self.creature!r}")
         for name, allowed in (("action_mode", ACTION_MODES), ("obs_mode", OBS_MODES),
-                              ("reward_mode", REWARD_MODES)):
+                              ("reward_mode", REWARD_MODES), ("integrator", INTEGRATORS)):
             if not (isinstance(getattr(self, name), str) and getattr(self, name) in allowed):
                 raise ValueError(f"{n}.{name} must be one of {allowed}, got {getattr(self, name)!r}")
         if not (_is_real(self.control_dt) and MIN_CONTROL_DT <= self.control_dt <= MAX_CONTROL_DT):
@@ -98,8 +108,11 @@ class HuntConfig:
                 raise ValueError(f"{n}.{name} must be an integer >= 1, got {v!r}")
         if self.physics_substeps > MAX_PHYSICS_SUBSTEPS:
             raise ValueError(f"{n}.physics_substeps must be <= {MAX_PHYSICS_SUBSTEPS}, got {self.physics_substeps!r}")
+        if not (_is_real(self.integrator_tol) and MIN_INTEGRATOR_TOL <= self.integrator_tol <= MAX_INTEGRATOR_TOL):
+            raise ValueError(f"{n}.integrator_tol must be in [{MIN_INTEGRATOR_TOL:g}, {MAX_INTEGRATOR_TOL:g}] m (the "
+                             f"error allowed per integrator step at the tip), got {self.integrator_tol!r}")
         h = self.control_dt / self.physics_substeps
-        if h > MAX_RK4_STEP * (1 + 1e-9):
+        if self.integrator == "rk4" and h > MAX_RK4_STEP * (1 + 1e-9):
             need = math.ceil(self.control_dt / MAX_RK4_STEP - 1e-9)
             raise ValueError(f"{n}.physics_substeps: the RK4 step control_dt / physics_substeps must be <= "
                              f"{1e3 * MAX_RK4_STEP:g} ms (explicit RK4 diverges on the muscles' 0.3-0.5 ms "

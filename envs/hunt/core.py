@@ -52,6 +52,7 @@ OBS_CODE = {"features": OBS_FEATURES, "pixels": OBS_PIXELS, "state": OBS_STATE, 
 # the others are derived in `pack`.
 PARAMS = np.dtype([
     ("control_dt", "f8"), ("physics_substeps", "i8"),
+    ("integrator", "i8"), ("integrator_tol", "f8"),  # `envs.creature.kernels.RK4` or ROSW, and ROSW's tolerance
     ("velocity_mode", "?"), ("velocity_gain", "f8"), ("velocity_substeps", "i8"),
     ("eye", EYE_RECORD),  # what `envs.world.measure.measure_one` reads
     ("arena_half_width", "f8"), ("insect_height_lo", "f8"), ("insect_height_hi", "f8"), ("leave", "?"),
@@ -83,6 +84,12 @@ STATS_RECORD = np.dtype([("captures", "f8"), ("insects_spawned", "f8"), ("insect
                          ("value_caught", "f8"), ("value_spawned", "f8"), ("exhausted", "f8"),
                          ("debris_taken", "f8")])
 STATS = STATS_RECORD.names
+# per-env integrator record: ROSW's first step of a control period (s; 0: none yet, then
+# control_dt / physics_substeps), the size the controller found for the last period's first step (the torque
+# jumps there: the muscles' fast modes start anew, so the step that fits a period's start is smaller than the
+# one its end reached), and the episode's
+# counters of integrator steps, forward-dynamics evaluations and rejected steps (benchmarks read them)
+PHYSICS_RECORD = np.dtype([("h_start", "f8"), ("steps", "f8"), ("evaluations", "f8"), ("rejected", "f8")])
 
 
 @numba.njit(cache=True)
@@ -123,7 +130,7 @@ def state_dtype(K: int, frames: int = 0) -> np.dtype:
         ("value", "f8", (K,)), ("value_caught", "f8"), ("value_spawned", "f8"), ("tired", "u1"),
         # the slots that hold floating debris (never alive: `envs.world.debris`) and the pieces the tongue took
         ("debris", "u1", (K,)), ("debris_taken", "i8"),
-        ("stats", STATS_RECORD),
+        ("stats", STATS_RECORD), ("physics", PHYSICS_RECORD),
         ("alarm", "f8", (K,)), ("flee", "f8", (K, 3)),  # evasion (`envs.world.insects.evade_one`)
         ("wave", "f8", (N_WAVES, 4)),  # a wavy surface's waves this episode (`envs.world.surface.spawn_waves`)
         # its leaves, the first P.n_leaves slots (`envs.world.leaves.spawn_leaves`)
@@ -157,6 +164,7 @@ def pack(cfg: HuntConfig) -> tuple[np.ndarray, np.ndarray]:
         "sparse": cfg.reward_mode == "sparse", "obs_mode": OBS_CODE[cfg.obs_mode], "water": c.has_water,
         "waves": w.waves, "wave_omega": wave_omega(w.wave_lengths), "n_leaves": w.n_leaves,
         "lag": cfg.lag_frames, "current": w.current, "current_mass": c.current_mass() if w.current else 0.0,
+        "integrator": CK.ROSW if cfg.integrator == "rosw" else CK.RK4,
     }
     for name in PARAMS.names:
         if name in derived:
@@ -402,7 +410,8 @@ def _tip_at(q, h, frac, body, work, scratch, out):
 @numba.njit(cache=True)
 def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
     """Integrate the env's (q, qd) for ``duration`` s from t_start (s into the control period) with tau held,
-    in RK4 steps of at most control_dt / physics_substeps, and catch along the way: every step's tip path
+    in integrator steps (RK4: of at most control_dt / physics_substeps; ROSW: error-controlled, the first
+    from work.meta[2], the size the env's last interval found for its first), and catch along the way: every step's tip path
     (its Hermite dense output, in straight pieces of at most PATH_PIECE) is checked against the insects
     flying at pos + vel t; the caught ones are marked in scratch.caught (and the floating debris it touches, taken,
     in scratch.taken). Returns (status, captures, debris taken)."""
@@ -411,7 +420,9 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
     lures = P.n_debris > 0
     tip_a, tip_b, tip_m, tip_e = scratch.tip_a, scratch.tip_b, scratch.tip_m, scratch.tip_e
     h = P.control_dt / P.physics_substeps
+    rk4 = P.integrator == CK.RK4
     work.meta[0] = 0.0
+    work.meta[1] = work.meta[2]  # ROSW: the first step the last interval's start found
     water = P.water
     radius = P.capture_radius
     t = 0.0
@@ -421,9 +432,12 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
     for i in range(3):
         tip_a[i] = T[i, 3]
     while duration - t > 1e-9 * h:
-        status, taken = CK.advance(q, qd, tau, body, water, True, min(h, duration - t), work)
+        h_try = min(h, duration - t) if rk4 else CK.fit_step(work.meta[1], duration - t)
+        status, taken = CK.advance(q, qd, tau, body, water, True, h_try, work, P.integrator, P.integrator_tol)
         if status != CK.OK:
             return status, n, n_taken
+        if t == 0.0:
+            work.meta[2] = work.meta[1]  # what the controller makes of this interval's first step
         # the step's tip path: its length through the midpoint, then that many straight pieces
         _tip_at(q, taken, 0.5, body, work, scratch, tip_m)
         gen.fk(q, body, T)
@@ -490,6 +504,10 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
         caught[k] = False
         scratch.taken[k] = False
     q0 = q.copy()
+    work, phys = scratch.work, s.physics
+    work.meta[2] = phys.h_start if phys.h_start > 0.0 else P.control_dt / P.physics_substeps
+    for i in range(3):
+        work.stats[i] = 0.0
     e_step = 0.0
     n_caught = 0
     n_taken = 0
@@ -525,6 +543,10 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
             return status
         for i in range(N):
             e_step += abs(tau[i] * (q[i] - q0[i]))
+    phys.h_start = work.meta[2]
+    phys.steps += work.stats[0]
+    phys.evaluations += work.stats[1]
+    phys.rejected += work.stats[2]
     s.tau[:] = tau
     s.energy += e_step
     gen.fk(q, body, T)

@@ -210,6 +210,31 @@ for _name, _tier in SCENARIOS.items():
                                  f"{_tier['params'][_p]!r}, got {_lo!r}")
 
 LADDER = tuple(name for name, tier in SCENARIOS.items() if "base" in tier)  # the ladder tiers, in order
+
+# Env versions (Gymnasium's rule: a change that alters results bumps the version, the old one stays): each
+# version's physics as HuntConfig keywords that its ids pass, every one spelled out so that a later change of
+# HuntConfig's defaults leaves each version as it is. v1: RK4 in fixed steps of 0.5 ms; v2: the
+# error-controlled ROS34PW2 step (docs/model.md, "Integration"). SCENARIOS[tier]["id"] is the tier's v1 id.
+VERSIONS: dict[int, dict] = {1: {"integrator": "rk4", "physics_substeps": 40},
+                             2: {"integrator": "rosw", "integrator_tol": 1e-4, "physics_substeps": 40}}
+LATEST_VERSION = 2
+
+
+def env_id(tier: str, version: int = LATEST_VERSION) -> str:
+    """The tier's registered id at ``version`` (``env_id("hard")`` -> ``AmphibianHuntHard-v2``)."""
+    if tier not in SCENARIOS:
+        raise ValueError(f"unknown tier {tier!r}; choose one of {sorted(SCENARIOS)}")
+    if version not in VERSIONS:
+        raise ValueError(f"unknown env version {version!r}; choose one of {sorted(VERSIONS)}")
+    return SCENARIOS[tier]["id"].removesuffix("-v1") + f"-v{version}"
+
+
+def version_of(id_: str) -> int:
+    """The version an id of this project names (``AmphibianHunt-v2`` -> 2)."""
+    head, sep, tail = id_.rpartition("-v")
+    if not (sep and tail.isdigit() and int(tail) in VERSIONS):
+        raise ValueError(f"{id_!r} names no env version of {sorted(VERSIONS)}")
+    return int(tail)
 BASE_TIERS = tuple(name for name in SCENARIOS if name not in LADDER)
 
 
