@@ -31,7 +31,8 @@ def load_hyperparams(path: str | Path, env_id: str) -> dict[str, Any]:
     """The file's mapping for ``env_id``; an assumption-ladder tier without its own entry trains with its base
     tier's at the same version (AmphibianHuntErratic-v2 with AmphibianHunt-v2's: the same body, time limit and
     observation)."""
-    from envs.hunt.scenarios import SCENARIOS, env_id as tier_id, version_of
+    from envs.hunt.scenarios import SCENARIOS, version_of
+    from envs.hunt.scenarios import env_id as tier_id
 
     data = read_yaml(path)
     key = env_id

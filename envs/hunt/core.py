@@ -411,10 +411,10 @@ def _tip_at(q, h, frac, body, work, scratch, out):
 def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
     """Integrate the env's (q, qd) for ``duration`` s from t_start (s into the control period) with tau held,
     in integrator steps (RK4: of at most control_dt / physics_substeps; ROSW: error-controlled, the first
-    from work.meta[2], the size the env's last interval found for its first), and catch along the way: every step's tip path
-    (its Hermite dense output, in straight pieces of at most PATH_PIECE) is checked against the insects
-    flying at pos + vel t; the caught ones are marked in scratch.caught (and the floating debris it touches, taken,
-    in scratch.taken). Returns (status, captures, debris taken)."""
+    from work.meta[2], the size the env's last interval found for its first), and catch along the way: every
+    step's tip path (its Hermite dense output, in straight pieces of at most PATH_PIECE) is checked against
+    the insects flying at pos + vel t; the caught ones are marked in scratch.caught (and the floating debris
+    it touches, taken, in scratch.taken). Returns (status, captures, debris taken)."""
     q, qd, pos, vel, alive, debris = env.q, env.qd, env.pos, env.vel, env.alive, env.debris
     work, caught, spat, T = scratch.work, scratch.caught, scratch.taken, scratch.T
     lures = P.n_debris > 0
