@@ -14,9 +14,10 @@ from envs.hunt.config import REWARD_WEIGHTS
 from envs.hunt.core import REWARD_TERMS
 from envs.hunt.layout import N_DOF, obs_size
 from envs.hunt.scenarios import LADDER
+from envs.hunt.scenarios import env_id as latest_id
 
 TIERS = ["easy", "standard", "hard", *LADDER]  # the ladder's tiers at their default severity (1)
-IDS = {t: SCENARIOS[t]["id"] for t in TIERS}
+IDS = {t: latest_id(t) for t in TIERS}  # the latest version (v1's behaviour: tests/test_versions.py)
 
 
 @pytest.mark.parametrize("tier", TIERS)
@@ -77,11 +78,11 @@ def test_a_copied_env_steps_exactly_like_the_original(how):
 
 
 @pytest.mark.parametrize("name", ["AmphibianHuntEasy", "AmphibianHunt", "AmphibianHuntHard"])
-def test_a_v0_id_names_its_v1(name):
-    """v1 changed the physics (every v0 result is void): a v0 id is a one-line error naming the v1 id."""
+def test_a_v0_id_names_the_latest_version(name):
+    """v1 changed the physics (every v0 result is void): a v0 id is a one-line error naming the latest id."""
     with pytest.raises(gym.error.DeprecatedEnv) as err:
         gym.make(f"{name}-v0")
-    assert f"`{name}-v1`" in str(err.value) and "\n" not in str(err.value)
+    assert f"`{name}-v2`" in str(err.value) and "\n" not in str(err.value)
 
 
 def rollout(env, seed, n=60, rng_seed=0):
@@ -207,7 +208,7 @@ def test_a_strike_that_misses_is_penalized():
     assert misses.count(-0.05) == 1 and info["captures"] == 0
 
 
-@pytest.mark.parametrize("env_id, kwargs", [("AmphibianHuntEasy-v1", {}),
+@pytest.mark.parametrize("env_id, kwargs", [("AmphibianHuntEasy-v1", {}), ("AmphibianHuntHard-v2", {}),
                                             *[(SCENARIOS[t]["id"], {"severity": 0.5}) for t in LADDER],
                                             # measurements: the frames' history across autoresets too
                                             ("AmphibianHunt-v1", {"obs_mode": "measurements"}),

@@ -541,7 +541,7 @@ def _controlled(tau, body, water, limits, h, tol, work):
         err = _stages_w(tau, body, water, h, tol, work)
         if err < 0.0:
             return h, False
-        if limits and err <= 1.0 and _nears_limit(work, body, h):
+        if limits and err <= 1.0 and _nears_limit(work.q1, work.v1, work.lock, body, h):
             err /= NEAR_LIMIT_TOL
         if err <= 1.0 or h <= H_MIN:
             break
@@ -552,14 +552,12 @@ def _controlled(tau, body, water, limits, h, tol, work):
     return h, True
 
 
-NEAR_LIMIT_TOL = 0.01  # of tol: the error allowed on a step that ends near a limit (`_controlled`)
+NEAR_LIMIT_TOL = 0.1  # of tol: the error allowed on a step that ends near a limit (`_controlled`)
 
 
 @numba.njit(cache=True)
-def _nears_limit(work, body, h) -> bool:
-    """Whether a free coordinate ends the step (work.q1, work.v1) within 2 h of travel of the limit it moves
-    toward."""
-    q1, v1, lock = work.q1, work.v1, work.lock
+def _nears_limit(q1, v1, lock, body, h) -> bool:
+    """Whether a free coordinate at (q1, v1) is within 2 h of travel of the limit it moves toward."""
     lo, hi = body.q_lower, body.q_upper
     for i in range(N):
         if lock[i]:

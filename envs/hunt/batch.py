@@ -33,6 +33,13 @@ from .layout import N_DOF
 NOISE_BLOCK = 32  # frames of pixel noise drawn per Generator call
 
 
+# core.STATS_RECORD's fields in the order `HuntBatch.result_one` unpacks them
+_STATS_ORDER = ("captures", "insects_spawned", "insects_left", "insects_lost", "energy", "first_capture_step",
+                "reward", "value_caught", "value_spawned", "exhausted", "debris_taken")
+if core.STATS != _STATS_ORDER:
+    raise ImportError(f"envs.hunt.batch: core.STATS changed to {core.STATS}; update _STATS_ORDER and result_one")
+
+
 class HuntBatch:
     def __init__(self, config: HuntConfig, n: int) -> None:
         self.config = config
@@ -224,12 +231,15 @@ class HuntBatch:
 
     def info_one(self, b: int) -> dict[str, float | int | bool]:
         """The same as `infos` for one env, as Python scalars (the single env's fast path)."""
+        return self.result_one(b)[2]
+
+    def result_one(self, b: int) -> tuple[float, bool, dict[str, float | int | bool]]:
+        """Env b's (reward, terminated, info) from one read of its records (the single env's step)."""
+        (captures, spawned, left, lost, energy, first, reward, value_caught, value_spawned, exhausted,
+         debris) = self.stats[b].tolist()  # in _STATS_ORDER
         info = dict(zip(core.REWARD_TERMS, self.rew[b].tolist(), strict=True))
-        st = dict(zip(core.STATS, self.stats[b].tolist(), strict=True))
-        info.update(captures=int(st["captures"]), insects_spawned=int(st["insects_spawned"]),
-                    insects_left=int(st["insects_left"]), insects_lost=int(st["insects_lost"]),
-                    is_success=st["captures"] == st["insects_spawned"], energy=st["energy"],
-                    first_capture_step=int(st["first_capture_step"]), value_caught=st["value_caught"],
-                    value_spawned=st["value_spawned"], exhausted=st["exhausted"] > 0,
-                    debris_taken=int(st["debris_taken"]))
-        return info
+        info.update(captures=int(captures), insects_spawned=int(spawned), insects_left=int(left),
+                    insects_lost=int(lost), is_success=captures == spawned, energy=energy,
+                    first_capture_step=int(first), value_caught=value_caught, value_spawned=value_spawned,
+                    exhausted=exhausted > 0, debris_taken=int(debris))
+        return reward, left == 0 or exhausted > 0, info

@@ -137,12 +137,10 @@ class HuntingEnv(gym.Env):
             raise ValueError(f"action must have shape ({N_DOF},), got {action.shape}")
         self._action[0] = action
         self._batch.step(self._action, self._rngs)
-        stats = self._batch.stats[0]
-        terminated = bool(stats["insects_left"] == 0 or stats["exhausted"] > 0)
-        reward = float(stats["reward"])
+        reward, terminated, info = self._batch.result_one(0)
         if self.render_mode == "human":
             self.render()
-        return self._obs(), reward, terminated, False, self._info()
+        return self._obs(), reward, terminated, False, info
 
     def _obs(self):
         if self.config.obs_mode != "pixels":
