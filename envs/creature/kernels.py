@@ -578,7 +578,7 @@ def advance(q, v, tau, body, water, limits, h, work, method, tol):
     Joint limits (``limits``: the body's q_lower, q_upper): a coordinate that rests on a limit and is pushed
     outward is held there (`_start_accel`); one the step carries past a limit (or to a turning point past it)
     marks an event: its time is found on the step's cubic Hermite interpolant, the step is retaken to that
-    time, the coordinate is put on its limit and a plastic impact stops it (`_enforce_limits`). So a contact
+    time (RK4; ROSW takes the state there from its dense output, `_cut_dense`), the coordinate is put on its limit and a plastic impact stops it (`_enforce_limits`). So a contact
     happens where it happens, not at the end of a step, and the step taken is then shorter than h. work.q0,
     work.v0 and work.v_end afterwards hold the step's start and end velocity before any impact for the
     caller's dense output; a caller starts a new interval with work.meta[0] = 0.0.
@@ -671,8 +671,12 @@ def advance(q, v, tau, body, water, limits, h, work, method, tol):
                 continue
             frac = min(frac, _first_exit(q0[i], v0[i], q1[i], v1[i], h, lo[i], hi[i]))
         if frac <= 1.0:
-            h = max(frac * h, H_MIN)
-            ok = _take(method, tau, body, water, h, tol, work)
+            if method == RK4 or lifted:
+                h = max(frac * h, H_MIN)
+                ok = _take(method, tau, body, water, h, tol, work)
+            else:  # ROSW: the state at the event from the step's dense output, of the method's order
+                ok = _cut_dense(work, h, frac)
+                h = max(frac * h, H_MIN)
             # the coordinates the retaken step brings to (or within rounding of) their limits hit them now
             for i in range(N):
                 span = 1e-9 * (hi[i] - lo[i])
@@ -696,6 +700,20 @@ def advance(q, v, tau, body, water, limits, h, work, method, tol):
         v[i] = v1[i]
     meta[0] = 1.0 if valid else 0.0
     return OK, h
+
+
+@numba.njit(cache=True)
+def _cut_dense(work, h, frac) -> bool:
+    """Cut the step of h that just ended at (work.q1, work.v1) to fraction frac on its cubic Hermite dense
+    output: positions from (q0, v0, q1, v1), velocities from (v0, k0, v1, a), the accelerations at its ends;
+    ROSW's events take this instead of retaking the step (4 dynamics evaluations saved, error O(h^4) as the
+    step's own). work.a no longer belongs to the end: the next step computes its start afresh."""
+    q0, v0, q1, v1, k0, a = work.q0, work.v0, work.q1, work.v1, work.k0, work.a
+    for i in range(N):
+        qe = hermite(q0[i], v0[i], q1[i], v1[i], h, frac)
+        v1[i] = hermite(v0[i], k0[i], v1[i], a[i], h, frac)
+        q1[i] = qe
+    return _all_finite(q1) and _all_finite(v1)
 
 
 @numba.njit(cache=True, inline="always")
