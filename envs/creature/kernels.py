@@ -578,10 +578,11 @@ def advance(q, v, tau, body, water, limits, h, work, method, tol):
     Joint limits (``limits``: the body's q_lower, q_upper): a coordinate that rests on a limit and is pushed
     outward is held there (`_start_accel`); one the step carries past a limit (or to a turning point past it)
     marks an event: its time is found on the step's cubic Hermite interpolant, the step is retaken to that
-    time (RK4; ROSW takes the state there from its dense output, `_cut_dense`), the coordinate is put on its limit and a plastic impact stops it (`_enforce_limits`). So a contact
-    happens where it happens, not at the end of a step, and the step taken is then shorter than h. work.q0,
-    work.v0 and work.v_end afterwards hold the step's start and end velocity before any impact for the
-    caller's dense output; a caller starts a new interval with work.meta[0] = 0.0.
+    time (RK4; ROSW takes the state there from its dense output, `_cut_dense`), the coordinate is put on its
+    limit and a plastic impact stops it (`_enforce_limits`). So a contact happens where it happens, not at the
+    end of a step, and the step taken is then shorter than h. work.q0, work.v0 and work.v_end afterwards hold
+    the step's start and end velocity before any impact for the caller's dense output; a caller starts a new
+    interval with work.meta[0] = 0.0.
     """
     lo, hi = body.q_lower, body.q_upper
     k0, q0, v0, q1, v1, v_end = work.k0, work.q0, work.v0, work.q1, work.v1, work.v_end
