@@ -24,7 +24,15 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
+
+import gymnasium  # noqa: E402, F401  (first: importing it puts its own warning filter in front)
+
+# an older env version named here is a choice (a v1 model replayed, a v1 result reproduced); gymnasium's
+# out-of-date warning on it would break the one-line errors
+warnings.filterwarnings("ignore", message=r".*is out of date\. You should consider upgrading",
+                        category=DeprecationWarning)
 
 
 class _Parser(argparse.ArgumentParser):

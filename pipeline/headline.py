@@ -2,7 +2,8 @@
 and results/ cannot disagree.
 
 ``python -m pipeline.headline`` rewrites the block between `START` and `END` in README.md and
-docs/benchmark.md (``--check``: exit 1 where a block differs, as the tests check). One row per tier, at each
+docs/benchmark.md, and README's tier table and speed line (`pipeline.landing`); ``--check``: exit 1 where a
+block differs, as the tests check. One row per tier, at each
 ladder tier's default severity: the oracle, the tier's best classical hunter, PPO trained on the tier (the
 features observation: configuration ``ppo`` of the benchmark's grids), the same policy trained on the tier's
 base and played zero-shot (the robustness curves' point at the default severity), and SAC. Learned cells hold
@@ -22,15 +23,19 @@ from types import SimpleNamespace
 from typing import Any
 
 from envs.hunt import HuntConfig
-from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS
+from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, LATEST_VERSION, SCENARIOS, VERSIONS, env_id, version_of
 
+from . import landing
 from .evaluation import BEST_CLASSICAL, bound_refusal
 from .hyperparams import TIER_OF
 from .sweep_spec import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "results" / "benchmark.json"
-TARGETS = (ROOT / "README.md", ROOT / "docs" / "benchmark.md")
+README = ROOT / "README.md"
+BENCHMARK_DOC = ROOT / "docs" / "benchmark.md"
+TARGETS = (README, BENCHMARK_DOC)
+PERFORMANCE = ROOT / "results" / "performance.json"
 SWEEPS = ROOT / "configs" / "sweeps"
 START = "<!-- headline: made by `python -m pipeline.headline` from results/benchmark.json; do not edit -->"
 END = "<!-- /headline -->"
@@ -101,20 +106,33 @@ def _learned_row(rows: list[dict[str, Any]], env_id: str, algo: str, configurati
     return found[0] if found else None
 
 
+def shown_version(env_ids: list[str], tier: str) -> int:
+    """The env version a tier's headline row shows: the newest of the tier's ids among ``env_ids`` (those
+    with results; the latest where there is none), so no figure of an older version is shown as a newer
+    one's."""
+    have = {version_of(e) for e in env_ids if e in {env_id(tier, v) for v in VERSIONS}}
+    return max(have, default=LATEST_VERSION)
+
+
 def headline_rows(results: dict[str, Any], planned: dict[tuple[str, str, str], int]) -> list[list[str]]:
-    """The table's cells, one list per tier: tier, oracle, best classical, PPO, PPO zero-shot, SAC. A tier
-    without a row of its own (no run trained on it yet) takes the oracle and the classical hunter from the
-    robustness curves, marked with a dagger (their episodes, `robustness_episodes`)."""
+    """The table's cells, one list per tier: tier, oracle, best classical, PPO, PPO zero-shot, SAC, from the
+    tier's newest env version with results (`shown_version`; an older one is named in the tier's label). A
+    tier without a row of its own (no run trained on it yet) takes the oracle and the classical hunter from
+    the robustness curves, marked with a dagger (their episodes, `robustness_episodes`)."""
     rows = [r for r in results["rows"] if _at_default(r)]
     table = []
     for tier in TIERS:
-        env_id = SCENARIOS[tier]["id"]
-        ref = {r["agent"]: r for r in rows if r["env"] == env_id and r["kind"] == "reference"}
-        label = tier
+        version = shown_version([r["env"] for r in rows], tier)
+        id_ = env_id(tier, version)
+        ref = {r["agent"]: r for r in rows if r["env"] == id_ and r["kind"] == "reference"}
+        notes = []
         if tier == "forage":
-            label += " (value)"
+            notes.append("value")
         elif tier in LADDER and SCENARIOS[tier]["base"] != "hard":
-            label += f" (on {SCENARIOS[tier]['base']})"
+            notes.append(f"on {SCENARIOS[tier]['base']}")
+        if version < LATEST_VERSION:
+            notes.append(f"v{version}")
+        label = tier + (f" ({', '.join(notes)})" if notes else "")
         if not _bounded(tier):
             label += "; no bound: capture rate"
         refs: dict[str, tuple[str, float | None]] = {}
@@ -135,8 +153,8 @@ def headline_rows(results: dict[str, Any], planned: dict[tuple[str, str, str], i
                 cells.append(("-" if z is None else "{v}", z))
                 continue
             algo, configuration = COLUMNS[column]
-            learned = _learned_row(rows, env_id, algo, configuration)
-            cells.append(_learned_cell(learned, planned.get((algo, configuration, env_id), 0)))
+            learned = _learned_row(rows, id_, algo, configuration)
+            cells.append(_learned_cell(learned, planned.get((algo, configuration, id_), 0)))
         values = [round(v, 3) for _, v in cells if v is not None]
         best = max(values) if len(values) > 1 and values.count(max(values)) == 1 else None
         shown = []
@@ -158,8 +176,11 @@ def verdict_lines(results: dict[str, Any]) -> list[str]:
     has no bound): the report's verdicts."""
     out = []
     by_agent: dict[str, dict[str, list[str]]] = {}
+    shown = [r["env"] for r in results["rows"] if _at_default(r)] + [v["env"] for v in results.get("verdicts", [])]
     for v in results.get("verdicts", []):
         if v["severity"] not in (None, DEFAULT_SEVERITY) or v.get("world_kwargs", {}).keys() - {"severity"}:
+            continue
+        if version_of(v["env"]) != shown_version(shown, TIER_OF[v["env"]]):  # the table's version only
             continue
         text = v["verdict"]
         word = next((w for w in ("beats", "ties", "loses") if f" {w} " in text), None)
@@ -175,7 +196,9 @@ def verdict_lines(results: dict[str, Any]) -> list[str]:
     return out
 
 
-def headline_block(results: dict[str, Any], planned: dict[tuple[str, str, str], int] | None = None) -> str:
+def headline_block(results: dict[str, Any], planned: dict[tuple[str, str, str], int] | None = None,
+                   verdicts: bool = True) -> str:
+    """The table, its notes and (``verdicts``) each learned configuration's verdicts and the compute spent."""
     planned = planned_seeds() if planned is None else planned
     header = ["tier", "oracle", "best classical", "PPO trained on the tier", "PPO trained on its base, zero-shot",
               "SAC"]
@@ -186,34 +209,50 @@ def headline_block(results: dict[str, Any], planned: dict[tuple[str, str, str], 
     if any("†" in cell for row in table for cell in row):
         lines += [f"- †: no run trained on the tier yet, so from the robustness curves "
                   f"({results.get('robustness_episodes')} episodes per point)."]
-    lines += verdict_lines(results)
+    shown = [r["env"] for r in results["rows"] if _at_default(r)]
+    for v in sorted({shown_version(shown, t) for t in TIERS} - {LATEST_VERSION}):
+        lines += [f"- (v{v}): the tier's results are from its `-v{v}` id; v{LATEST_VERSION}'s are not yet run."]
+    if verdicts:
+        lines += verdict_lines(results)
     steps, hours = results.get("total_env_steps"), results.get("total_wall_clock_s")
-    if steps is not None and hours is not None:
+    if verdicts and steps is not None and hours is not None:
         lines += [f"- Compute so far: {steps / 1e6:.0f}M env steps and {hours / 3600:.1f} h of training wall-clock, "
                   f"summed over {len(results['runs'])} runs."]
     lines += ["", END]
     return "\n".join(lines)
 
 
-def replace_block(text: str, block: str, where: str) -> str:
-    if text.count(START) != 1 or text.count(END) != 1 or text.index(START) > text.index(END):
-        raise ValueError(f"{where}: needs one headline block ({START!r} ... {END!r})")
-    return text[:text.index(START)] + block + text[text.index(END) + len(END):]
+def replace_block(text: str, block: str, where: str, start: str = START, end: str = END) -> str:
+    """``text`` with its one block from ``start`` to ``end`` replaced by ``block``."""
+    if text.count(start) != 1 or text.count(end) != 1 or text.index(start) > text.index(end):
+        kind = start.removeprefix("<!-- ").split(":")[0]
+        raise ValueError(f"{where}: needs one {kind} block ({start!r} ... {end!r})")
+    return text[:text.index(start)] + block + text[text.index(end) + len(end):]
+
+
+def blocks() -> list[tuple[str, str, str, tuple[Path, ...]]]:
+    """Every generated block: (start, end, text, the files that carry it)."""
+    results = json.loads(RESULTS.read_text())
+    return [(START, END, headline_block(results, verdicts=False), (README,)),  # the landing page: the table
+            (START, END, headline_block(results), (BENCHMARK_DOC,)),
+            (landing.TIERS_START, landing.TIERS_END, landing.tiers_block(), (README,)),
+            (landing.SPEED_START, landing.SPEED_END, landing.speed_block(json.loads(PERFORMANCE.read_text())),
+             (README,))]
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="exit 1 where a block differs from results/ (no writing)")
     args = ap.parse_args(argv)
-    block = headline_block(json.loads(RESULTS.read_text()))
     old = {path: path.read_text() for path in TARGETS}
-    new: dict[Path, str] = {}
-    for path in TARGETS:
-        try:
-            new[path] = replace_block(old[path], block, str(path.relative_to(ROOT)))
-        except ValueError as exc:  # before any file is written
-            print(f"headline: {exc}", file=sys.stderr)
-            return 2
+    new = dict(old)
+    for start, end, block, paths in blocks():
+        for path in paths:
+            try:
+                new[path] = replace_block(new[path], block, str(path.relative_to(ROOT)), start, end)
+            except ValueError as exc:  # before any file is written
+                print(f"headline: {exc}", file=sys.stderr)
+                return 2
     stale = [path for path in TARGETS if new[path] != old[path]]
     if args.check:
         if stale:

@@ -43,7 +43,7 @@ def bad_files(tmp_path_factory):
         shutil.copy(MODELS / name, m / name)
     (m / "ppo-easy.vecnormalize.pkl").write_bytes((MODELS / "ppo-easy.vecnormalize.pkl").read_bytes()[:50])
     (d / "a-file").write_text("not a folder")
-    (d / "no-timesteps.yaml").write_text("AmphibianHunt-v1: {n_envs: 2, policy: MlpPolicy, n_steps: 0}\n")
+    (d / "no-timesteps.yaml").write_text("AmphibianHunt-v2: {n_envs: 2, policy: MlpPolicy, n_steps: 0}\n")
     return d
 
 

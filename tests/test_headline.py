@@ -65,13 +65,13 @@ def _table(results, planned=None):
 def test_the_table_takes_each_tiers_default_severity_and_bolds_the_best_learned_or_classical_figure():
     planned = {("ppo", "ppo", LEAVES): 5, ("sac", "sac", HARD): 3}
     table = _table(_results(), planned)
-    assert table["hard"] == ["hard", "0.955", "0.760 (`servo`)", "**0.893** [0.883, 0.903], 10 seeds, 3M steps "
+    assert table["hard"] == ["hard (v1)", "0.955", "0.760 (`servo`)", "**0.893** [0.883, 0.903], 10 seeds, 3M steps "
                              "in 25 min", "-", "not yet"]  # SAC planned there, none yet
     leaves = table["leaves"]
     assert leaves[1:3] == ["0.955", "0.346 (`servo`)"]  # severity 1's references, not 0.5's
     assert leaves[3] == "**0.491** [0.481, 0.501], 3 seeds of 5, 3M steps in 25 min"  # features PPO, severity 1
     assert leaves[4] == "0.401" and leaves[5] == "-"  # the zero-shot curve at severity 1; SAC not planned there
-    assert table["evasive"][0] == "evasive (on standard); no bound: capture rate"
+    assert table["evasive"][0] == "evasive (on standard, v1); no bound: capture rate"
     assert table["evasive"][2] == "0.900 (`classical`)"  # the score itself where there is no bound
 
 
@@ -85,6 +85,22 @@ def test_a_tier_without_runs_takes_its_references_from_the_robustness_curves_mar
     assert _table(results)["dusk"][1:] == ["not yet", "not yet", "-", "-", "-"]  # no runs and none planned
     # the tier's bound decides the label, with no rows or curves at all
     assert _table({"rows": [], "verdicts": []})["evasive"][0] == "evasive (on standard); no bound: capture rate"
+
+
+def test_each_tier_shows_its_newest_version_with_results_and_names_an_older_one():
+    r = _results()
+    hard2 = HARD.replace("-v1", "-v2")
+    r["rows"] += [_ref(hard2, "oracle", 0.96), _ref(hard2, "classical", 0.70, "servo"), _learned(hard2, "ppo", 0.9, 5)]
+    r["verdicts"].append({"env": hard2, "severity": None, "world_kwargs": {}, "agent": "ppo",
+                          "verdict": "ppo beats servo (+0.200 of the ceiling)"})
+    table = _table(r)
+    assert table["hard"][:3] == ["hard", "0.960", "0.700 (`servo`)"]  # v2's rows, unmarked; not v1's 0.955
+    assert table["leaves"][0] == "leaves (v1)"  # v1's rows only: marked
+    block = headline.headline_block(r, {})
+    assert "- (v1): the tier's results are from its `-v1` id; v2's are not yet run." in block
+    assert "hard (+0.200)" in block and "hard (+0.134)" not in block  # the verdict of the version shown
+    r["rows"] = [row for row in r["rows"] if row["env"] == hard2]
+    assert "(v1)" not in headline.headline_block(r, {})
 
 
 def test_ties_and_lone_figures_are_not_bold_and_the_oracle_never_is():

@@ -10,7 +10,8 @@ from episodes import first_episode_captures
 
 import envs  # noqa: F401
 from envs.hunt import SCENARIOS, HuntConfig
-from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER
+from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, LATEST_VERSION, VERSIONS
+from envs.hunt.scenarios import env_id as latest_id
 from envs.hunt.vector import HuntingVectorEnv
 from envs.world.insects import Insects, flight_record, move_one
 
@@ -21,7 +22,9 @@ def test_every_ladder_tier_is_registered_on_its_base_tier():
     assert LADDER and "erratic" in LADDER
     for tier in LADDER:
         spec, base = gym.spec(SCENARIOS[tier]["id"]), SCENARIOS[SCENARIOS[tier]["base"]]
-        assert spec.kwargs == {"scenario": tier} and spec.max_episode_steps == base["max_episode_steps"]
+        assert spec.kwargs == {"scenario": tier, **VERSIONS[1]}  # the v1 id: v1's integrator spelled out
+        assert spec.max_episode_steps == base["max_episode_steps"]
+        assert gym.spec(latest_id(tier)).kwargs == {"scenario": tier, **VERSIONS[LATEST_VERSION]}
         assert spec.vector_entry_point == "envs.hunt.vector:HuntingVectorEnv"
         assert SCENARIOS[tier]["breaks"] and SCENARIOS[tier]["severity"]
 

@@ -32,8 +32,8 @@ def frames(obs, K):
     return obs[:MEAS_FRAMES * meas_frame_size(K)].reshape(MEAS_FRAMES, EYES, K, SLOT_MEASUREMENT)
 
 
-@pytest.mark.parametrize("env_id", ["AmphibianHunt-v1", "AmphibianHuntErratic-v1"])
-def test_gymnasium_and_sb3_checkers_pass(env_id):
+@pytest.mark.parametrize("env_id", ["AmphibianHunt-v2", "AmphibianHuntErratic-v2"])
+def test_the_measurements_mode_passes_gymnasium_and_sb3_checkers(env_id):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
     env = gym.make(env_id, **MODE).unwrapped

@@ -152,13 +152,12 @@ def test_a_trial_that_keeps_failing_is_retried_and_reported(tmp_path):
 
 
 def test_the_headline_sweep_covers_ppo_and_sac_on_every_tier_with_five_seeds():
-    from envs.hunt.scenarios import BASE_TIERS
-    from pipeline.hyperparams import TIER_OF
+    from envs.hunt.scenarios import BASE_TIERS, env_id
 
     sweep = load_sweep(ROOT / "configs" / "sweeps" / "headline.yaml")
     cells = {(t.algo, t.env) for t in sweep.trials}
-    # every base tier (easy, standard, hard); the assumption ladder's tiers are swept by severity elsewhere
-    assert cells == {(a, e) for a in ("ppo", "sac") for e, tier in TIER_OF.items() if tier in BASE_TIERS}
+    # every base tier (easy, standard, hard) at the latest version; the ladder's tiers are swept elsewhere
+    assert cells == {(a, env_id(tier)) for a in ("ppo", "sac") for tier in BASE_TIERS}
     for algo, env in cells:
         seeds = [t.seed for t in sweep.trials if (t.algo, t.env) == (algo, env)]
         assert len(seeds) >= 5 and len(set(seeds)) == len(seeds)

@@ -247,7 +247,7 @@ def test_a_model_without_its_normalization_statistics_is_refused(tmp_path):
 
 def test_a_malformed_config_is_one_line_and_exit_2(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("AmphibianHunt-v1: [unclosed\n")
+    bad.write_text("AmphibianHunt-v2: [unclosed\n")
     out = cli("train.py", "--config", str(bad), timeout=120)
     assert out.returncode == 2 and "malformed config" in out.stderr and len(out.stderr.strip().splitlines()) == 1
     other = tmp_path / "other.yaml"
@@ -255,7 +255,7 @@ def test_a_malformed_config_is_one_line_and_exit_2(tmp_path):
     out = cli("train.py", "--config", str(other), timeout=120)
     assert out.returncode == 2 and "no mapping for env id" in out.stderr
     act = tmp_path / "act.yaml"
-    act.write_text("AmphibianHunt-v1: {n_envs: 2, n_timesteps: 10, policy_kwargs: {activation_fn: 'nn.Tanh()'}}\n")
+    act.write_text("AmphibianHunt-v2: {n_envs: 2, n_timesteps: 10, policy_kwargs: {activation_fn: 'nn.Tanh()'}}\n")
     out = cli("train.py", "--config", str(act), timeout=120)
     assert out.returncode == 2 and "activation_fn" in out.stderr
 

@@ -6,7 +6,7 @@
 # one): about 32 trial-hours, ~16 h of wall-clock two trials at a time. A cluster runs the grid in parallel.
 name: headline
 seeds: [0, 1, 2, 3, 4]
-envs: [AmphibianHuntEasy-v1, AmphibianHunt-v1, AmphibianHuntHard-v1]
+envs: [AmphibianHuntEasy-v2, AmphibianHunt-v2, AmphibianHuntHard-v2]
 configurations:
   ppo: {algo: ppo, config: configs/ppo.yaml, timesteps: 3000000}
   sac: {algo: sac, config: configs/sac.yaml, timesteps: 2000000}

@@ -3,7 +3,7 @@
 #   python train.py --sweep configs/sweeps/ppo-hard.yaml && python evaluate.py --sweep runs/sweeps/ppo-hard
 name: ppo-hard
 seeds: [0, 1, 2, 3, 4]
-envs: [AmphibianHuntHard-v1]
+envs: [AmphibianHuntHard-v2]
 configurations:
   ppo: {algo: ppo, config: configs/ppo.yaml, timesteps: 2000000}
 trial: {checkpoint_every: 100000, eval_every: 250000, eval_episodes: 32}

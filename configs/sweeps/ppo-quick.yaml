@@ -3,7 +3,7 @@
 #   python train.py --sweep configs/sweeps/ppo-quick.yaml && python evaluate.py --sweep runs/sweeps/ppo-quick
 name: ppo-quick
 seeds: [0, 1, 2, 3, 4]
-envs: [AmphibianHuntEasy-v1, AmphibianHunt-v1]
+envs: [AmphibianHuntEasy-v2, AmphibianHunt-v2]
 configurations:
   ppo: {algo: ppo, config: configs/ppo.yaml, timesteps: 1000000}
 trial: {checkpoint_every: 100000, eval_every: 250000, eval_episodes: 32}

@@ -55,6 +55,7 @@ DEFAULT_SEVERITY = 1.0  # a ladder id made without `severity`: its phenomenon at
 SCENARIOS: dict[str, dict] = {
     "easy": {
         "id": "AmphibianHuntEasy-v1",
+        "summary": "one static insect near the start, no pixel noise",
         "max_episode_steps": 500,  # 10 s at 50 Hz
         "params": {
             "n_insects": (1, 1), "speed": (0.0, 0.0), "arena_half_width": 0.2,
@@ -63,6 +64,7 @@ SCENARIOS: dict[str, dict] = {
     },
     "standard": {
         "id": "AmphibianHunt-v1",
+        "summary": "1-3 slowly moving insects, 0.5 px noise and quantization",
         "max_episode_steps": 1000,  # 20 s
         "params": {
             "n_insects": (1, 3), "speed": (0.0, 0.03), "arena_half_width": 0.4,
@@ -71,6 +73,7 @@ SCENARIOS: dict[str, dict] = {
     },
     "hard": {
         "id": "AmphibianHuntHard-v1",
+        "summary": "2-5 faster insects that climb, dive and may leave; 1 px noise; a heavier tongue tip",
         "max_episode_steps": 1500,  # 30 s
         "params": {
             "n_insects": (2, 5), "speed": (0.03, 0.10), "climb_speed": 0.02, "arena_half_width": 0.5,

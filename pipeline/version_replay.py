@@ -1,0 +1,132 @@
+"""The committed results' agents replayed on the latest env version, each on the episodes of its committed
+figure: every tier's references (the oracle, the tier's best classical hunter, random; the benchmark's 200
+held-out episodes) and every committed reference model (`models/`; the 200 episodes of its replay check),
+next to their figures on the version they ran on, with whether the two agree.
+
+Agreement: the difference lies within 1.96 sqrt(se_old^2 + se_new^2), each standard error read off its 95 %
+bootstrap interval over episodes (as the reference models' replay check). The episodes are the same, so
+this is conservative for a change in the physics alone.
+
+``python -m pipeline.version_replay`` writes results/version_replay.json and .md (about 20 minutes on 2
+cores); ``--tiers hard,leaves`` replays those tiers only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from datetime import date
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from envs.hunt.scenarios import LATEST_VERSION, SCENARIOS, env_id, version_of
+
+from .benchmark import _score, _score_cis
+from .evaluation import TIER_OF, evaluate_agent, parse_agents
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "results" / "benchmark.json"
+
+
+def _agreement(old: float, old_ci: list[float], new: float, new_ci: list[float]) -> tuple[float, bool]:
+    half = 1.96 * float(np.hypot((old_ci[1] - old_ci[0]) / 3.92, (new_ci[1] - new_ci[0]) / 3.92))
+    return half, bool(abs(new - old) <= half)
+
+
+def _replay(agent: str, spec_text: str, old_env: str, episodes: int, seed: int, world: dict[str, Any],
+            old: float, old_ci: list[float]) -> dict[str, Any]:
+    tier = TIER_OF[old_env]
+    new_env = env_id(tier, LATEST_VERSION)
+    (spec,) = parse_agents(spec_text)
+    t = time.perf_counter()
+    row = evaluate_agent(spec, new_env, episodes, seed, world or None)
+    new, _ = _score(row, new_env, world)
+    new_ci, _ = _score_cis(row, new_env, world)
+    half, agree = _agreement(old, old_ci, new, new_ci)
+    return {"tier": tier, "agent": agent, "spec": spec_text, "episodes": episodes, "eval_seed": seed,
+            "world_kwargs": world, "old_env": old_env, "old_version": version_of(old_env), "old_score": old,
+            "old_ci95": old_ci, "new_env": new_env, "new_version": LATEST_VERSION, "new_score": new,
+            "new_ci95": new_ci, "difference": new - old, "agreement_half_width": half, "agree": agree,
+            "seconds": round(time.perf_counter() - t, 1)}
+
+
+def replay(results: dict[str, Any], tiers: list[str]) -> list[dict[str, Any]]:
+    """Every reference row at its tier's default world and every replay-checked reference model of ``tiers``,
+    played on the latest version."""
+    out = []
+    for r in results["rows"]:
+        if r["kind"] != "reference" or r["world_kwargs"] or TIER_OF[r["env"]] not in tiers:
+            continue
+        if version_of(r["env"]) == LATEST_VERSION:
+            continue
+        out.append(_replay(r["agent"], r["agent_spec"], r["env"], r["episodes"], r["eval_seed"], {},
+                           r["score_value"], r["score_ci95"]))
+        print(_line(out[-1]), flush=True)
+    worlds = {r["reference_model"]: r.get("world_kwargs") or {} for r in results["rows"] if r.get("reference_model")}
+    for c in results.get("reference_checks", []):
+        if TIER_OF[c["env"]] not in tiers or version_of(c["env"]) == LATEST_VERSION:
+            continue
+        algo = Path(c["model"]).name.split("-")[0]
+        out.append(_replay(Path(c["model"]).stem, f"{algo}={ROOT / c['model']}", c["env"], c["episodes"], c["seed"],
+                           worlds.get(c["model"], {}), c["score"], c["score_ci95"]))
+        print(_line(out[-1]), flush=True)
+    return out
+
+
+def _line(r: dict[str, Any]) -> str:
+    return (f"{r['tier']:9s} {r['agent']:22s} v{r['old_version']} {r['old_score']:.3f} -> v{r['new_version']} "
+            f"{r['new_score']:.3f} ({r['difference']:+.3f}, {'agree' if r['agree'] else 'DIFFER'}; {r['seconds']} s)")
+
+
+def markdown(report: dict[str, Any]) -> str:
+    rows = report["rows"]
+    lines = [f"# Committed agents replayed on v{LATEST_VERSION}", "",
+             f"Made by `python -m pipeline.version_replay` ({report['date']}, {report['machine']}). Each agent on "
+             "the episodes of its committed figure: the references on the benchmark's held-out episodes, the "
+             "reference models on those of their replay check. Agree: the difference within 1.96 "
+             "sqrt(se_old² + se_new²). Score: the normalized score's numerator, the capture rate (the value "
+             "rate on forage).", "",
+             "| tier | agent | episodes (first seed) | old | new | difference | agree |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        lines.append(f"| {r['tier']} | {r['agent']} | {r['episodes']} ({r['eval_seed']}) | v{r['old_version']} "
+                     f"{r['old_score']:.3f} [{r['old_ci95'][0]:.3f}, {r['old_ci95'][1]:.3f}] | v{r['new_version']} "
+                     f"{r['new_score']:.3f} [{r['new_ci95'][0]:.3f}, {r['new_ci95'][1]:.3f}] | "
+                     f"{r['difference']:+.3f} | {'yes' if r['agree'] else '**no**'} |")
+    n = sum(r["agree"] for r in rows)
+    lines += ["", f"{n} of {len(rows)} agree."]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    import platform
+
+    import numba
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--tiers", default=",".join(SCENARIOS), help="comma-separated tiers (default: every tier)")
+    ap.add_argument("--out", default=str(ROOT / "results"), help="folder for version_replay.json and .md")
+    args = ap.parse_args(argv)
+    tiers = [t.strip() for t in args.tiers.split(",") if t.strip()]
+    bad = [t for t in tiers if t not in SCENARIOS]
+    if bad or not tiers:
+        print(f"version_replay: error: --tiers: unknown tier {bad[0] if bad else ''!r}; choose from "
+              f"{sorted(SCENARIOS)}", file=sys.stderr)
+        return 2
+    rows = replay(json.loads(RESULTS.read_text()), tiers)
+    report = {"date": date.today().isoformat(), "machine": f"{platform.machine()}, {numba.config.NUMBA_NUM_THREADS} "
+              f"cores", "rows": rows}
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "version_replay.json").write_text(json.dumps(report, indent=1) + "\n")
+    (out / "version_replay.md").write_text(markdown(report))
+    print(f"version_replay: {sum(r['agree'] for r in rows)} of {len(rows)} agree; wrote {out / 'version_replay.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
