@@ -8,7 +8,7 @@ It sees only the env's ``features`` observation (never the true insect state) an
    ``tracker="imm"``, interacting-multiple-model filters, a quiet and a maneuvering motion model), and
    pick the nearest one (assumption 9) with hysteresis, or (``target_order="earliest_exit"``) the one whose
    constant-velocity estimate leaves the arena first among those it can still reach (the oracle's planner,
-   `agents.oracle.plan_targets`, on the tracks instead of the true state), or (``"value"``) the first of
+   `agents.planner.plan_targets`, on the tracks instead of the true state), or (``"value"``) the first of
    the order that catches the most expected value (the planner's best order, each track's value guessed
    from its speed: `prey_value_estimate`);
 2. control: image-based visual servoing drives the target's image point (mean of both eyes) to the image
@@ -37,10 +37,12 @@ import yaml
 from envs.creature import CreatureModel
 from envs.hunt import layout
 from envs.hunt.config import HuntConfig
+from envs.hunt.introspect import episode_limit, hunt_config
 from envs.hunt.layout import N_DOF
 from envs.world import eye_positions, head_position, triangulate
 from envs.world.optics import stereo_depth, stereo_point_sigma
 
+from .planner import ORDERS, PLAN_OVERHEAD, PLAN_SPEED, plan_targets
 from .tracking import IMMTracker, InsectTracker
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "servo.yaml"
@@ -83,14 +85,6 @@ class ServoGains:
         if missing:
             raise ValueError(f"servo gain(s) {sorted(missing)} missing from {path}")
         return cls(**data)
-
-
-def _config_of(env: Any) -> tuple[HuntConfig, int]:
-    """The HuntConfig and number of envs behind a (wrapped) single or vector env."""
-    for obj in (env, getattr(env, "unwrapped", None), getattr(env, "env", None)):
-        if obj is not None and isinstance(getattr(obj, "config", None), HuntConfig):
-            return obj.config, int(getattr(obj, "num_envs", 1))
-    raise ValueError("VisualServoAgent.from_env needs an AmphibianHunt env (HuntingEnv or HuntingVectorEnv)")
 
 
 class ServoController:
@@ -267,11 +261,9 @@ class VisualServoAgent(ServoController):
     def from_env(cls, env: Any, gains: ServoGains | None = None, target_order: str = "nearest",
                  tracker: str = "kalman", delay: str = "ignore", search: str = "hold",
                  triangulation: str = "constant", screen: str = "all") -> VisualServoAgent:
-        config, n = _config_of(env)
+        config, n = hunt_config(env)
         steps = None
         if target_order != "nearest":  # the episode's length (a task parameter, not the insects' state)
-            from .oracle import episode_limit
-
             try:
                 steps = episode_limit(env)
             except ValueError:
@@ -364,13 +356,11 @@ class VisualServoAgent(ServoController):
         self.target = np.where(switch, best, np.where(keep, cur, -1))
 
     def _choose_planned(self, head: np.ndarray) -> None:
-        """The oracle's planner (`agents.oracle.plan_targets`) on the confirmed tracks' constant-velocity
+        """The oracle's planner (`agents.planner.plan_targets`) on the confirmed tracks' constant-velocity
         estimates instead of the true state: order "earliest_exit" (earliest exit first), or for "value" its
         order "best" (the most value caught) with each track's value estimated from its speed
         (`prey_value_estimate`); replanned only while approaching (never mid-strike), a target kept while its
         track lives otherwise."""
-        from .oracle import ORDERS, PLAN_OVERHEAD, PLAN_SPEED, plan_targets
-
         tr = self.tracker
         x = np.ascontiguousarray(self.estimate())
         active = self._huntable(x)

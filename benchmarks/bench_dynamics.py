@@ -2,7 +2,7 @@
 
 Prints, in one run: us per forward-dynamics evaluation (D, C qd, g and the solve) for one state called
 from Python and per state for a batch of 4096, next to mj_forward called from Python on the MJCF model
-generated from the same parameters, and the ratios. Targets (issue 2): single state no slower than
+generated from the same parameters, and the ratios. Targets: single state no slower than
 mj_forward from Python; batched at most 0.3 us per state.
 Run: `.venv/bin/python benchmarks/bench_dynamics.py` (or `make bench`).
 """

@@ -19,8 +19,8 @@ import argparse
 import time
 
 import envs  # noqa: F401  (registers the ids)
-from envs.hunt.scenarios import LADDER, SCENARIOS
-from pipeline.evaluation import BEST_CLASSICAL, TIER_OF, evaluate_agent, parse_agents
+from envs.hunt.scenarios import LADDER, SCENARIOS, TIER_OF
+from pipeline.evaluation import BEST_CLASSICAL, evaluate_agent, parse_agents
 
 
 def play(agent_name: str, env_id: str, severity: float, episodes: int, seed: int, **overrides) -> dict:

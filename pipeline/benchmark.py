@@ -1,4 +1,4 @@
-"""The benchmark's results (issue 15): each tier's learned runs against its ceilings and its best classical hunter.
+"""The benchmark's results: each tier's learned runs against its ceilings and its best classical hunter.
 
 `build_results(sweep_dirs)` evaluates, on every tier a sweep trained on, the same held-out episodes (the
 sweep file's evaluation: 200 episodes from seed 10000 for configs/sweeps/benchmark-*.yaml) for
@@ -33,11 +33,11 @@ import numpy as np
 from agents.errors import ConfigError
 from agents.policy import model_config
 from envs.hunt import HuntConfig
-from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS
+from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS, TIER_OF
 
 from . import run_records as rr
 from .eval_cache import code_identity, evaluate_cached
-from .evaluation import BEST_CLASSICAL, TIER_OF, evaluate_agent, learning_curve, parse_agents
+from .evaluation import BEST_CLASSICAL, evaluate_agent, learning_curve, parse_agents
 from .stats import iqm, stratified_bootstrap_ci
 from .sweep import RESULTS, read_events
 from .sweep_report import load_results

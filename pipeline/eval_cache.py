@@ -30,10 +30,9 @@ from pathlib import Path
 from typing import Any
 
 from agents.policy import PolicyAgent
-from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER
+from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, TIER_OF
 
 from .evaluation import AgentSpec, evaluate_agent
-from .hyperparams import TIER_OF
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_DIR = ROOT / "runs" / "eval_cache"

@@ -21,15 +21,16 @@ import numpy as np
 import envs  # noqa: F401
 from agents import OracleAgent, RandomAgent, VisualServoAgent
 from agents.errors import ConfigError
-from agents.oracle import ORDERS, hunt_batch, true_states
+from agents.planner import ORDERS
 from agents.policy import ALGO_NAMES, model_algo, model_config
 from agents.servo import DELAYS, SCREENS, SEARCHES, TARGET_ORDERS, TRACKERS, TRIANGULATIONS
 from envs.creature import CreatureModel
 from envs.creature.params import N_DOF
+from envs.hunt.introspect import hunt_batch, true_states
+from envs.hunt.scenarios import TIER_OF
 from envs.world import head_position
 from envs.world.ceiling import BoundRefused, ReachModel, reachability
 
-from .hyperparams import TIER_OF
 from .stats import capture_rate, mean, normalized_capture_rate_ci, stratified_bootstrap_ci
 
 ENV_IDS = set(TIER_OF)

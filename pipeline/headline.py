@@ -23,11 +23,19 @@ from types import SimpleNamespace
 from typing import Any
 
 from envs.hunt import HuntConfig
-from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, LATEST_VERSION, SCENARIOS, VERSIONS, env_id, version_of
+from envs.hunt.scenarios import (
+    DEFAULT_SEVERITY,
+    LADDER,
+    LATEST_VERSION,
+    SCENARIOS,
+    TIER_OF,
+    VERSIONS,
+    env_id,
+    version_of,
+)
 
 from . import landing
 from .evaluation import BEST_CLASSICAL, bound_refusal
-from .hyperparams import TIER_OF
 from .sweep_spec import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -10,18 +10,15 @@ import inspect
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 import yaml
 
 import envs  # noqa: F401  (registers the ids)
 from agents.errors import ConfigError
 from agents.policy import ALGO_NAMES, algo_class, read_yaml
+from envs.hunt.scenarios import TIER_OF
 
 ACTIVATION_NAMES = ("tanh", "relu", "elu")
-# this project's registered ids and their scenario, read from gymnasium's registry (envs/__init__.py)
-TIER_OF = {spec.id: spec.kwargs["scenario"] for spec in gym.registry.values()
-           if spec.entry_point == "envs.hunt.env:HuntingEnv"}
 RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize")  # hyperparameters that are not SB3 arguments
 
 __all__ = ["ALGO_NAMES", "ConfigError", "TIER_OF", "read_yaml"]

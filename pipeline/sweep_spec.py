@@ -29,8 +29,9 @@ from typing import Any
 
 from agents.errors import ConfigError
 from agents.policy import ALGO_NAMES
+from envs.hunt.scenarios import TIER_OF
 
-from .hyperparams import TIER_OF, read_yaml
+from .hyperparams import read_yaml
 from .training import DEFAULT_CONFIG, run_config
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -9,8 +9,9 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from agents.errors import ConfigError
 from envs.hunt.sb3_vec import HuntSB3VecEnv
+from envs.hunt.scenarios import TIER_OF
 
-from .hyperparams import TIER_OF, normalize_kwargs
+from .hyperparams import normalize_kwargs
 
 
 def make_vec_env(env_id: str, n_envs: int, seed: int, normalize: bool, stats: str | Path | None = None,

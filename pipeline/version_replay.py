@@ -7,8 +7,9 @@ Agreement: the difference lies within 1.96 sqrt(se_old^2 + se_new^2), each stand
 bootstrap interval over episodes (as the reference models' replay check). The episodes are the same, so
 this is conservative for a change in the physics alone.
 
-``python -m pipeline.version_replay`` writes results/version_replay.json and .md (about 20 minutes on 2
-cores); ``--tiers hard,leaves`` replays those tiers only.
+``python -m pipeline.version_replay`` writes results/version_replay.json and .md (3-15 minutes on 2 cores
+per tier: the bound and the classical hunter dominate); ``--tiers hard,leaves`` replays those tiers only,
+keeping the other tiers' rows of an earlier run.
 """
 
 from __future__ import annotations
@@ -23,10 +24,10 @@ from typing import Any
 
 import numpy as np
 
-from envs.hunt.scenarios import LATEST_VERSION, SCENARIOS, env_id, version_of
+from envs.hunt.scenarios import LATEST_VERSION, SCENARIOS, TIER_OF, env_id, version_of
 
 from .benchmark import _score, _score_cis
-from .evaluation import TIER_OF, evaluate_agent, parse_agents
+from .evaluation import evaluate_agent, parse_agents
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "results" / "benchmark.json"
@@ -117,10 +118,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"version_replay: error: --tiers: unknown tier {bad[0] if bad else ''!r}; choose from "
               f"{sorted(SCENARIOS)}", file=sys.stderr)
         return 2
+    out = Path(args.out)
     rows = replay(json.loads(RESULTS.read_text()), tiers)
+    earlier = out / "version_replay.json"
+    if earlier.is_file():  # the tiers not replayed this time keep their rows
+        kept = [r for r in json.loads(earlier.read_text())["rows"] if r["tier"] not in tiers]
+        rows = sorted(kept + rows, key=lambda r: (list(SCENARIOS).index(r["tier"]), r["agent"]))
     report = {"date": date.today().isoformat(), "machine": f"{platform.machine()}, {numba.config.NUMBA_NUM_THREADS} "
               f"cores", "rows": rows}
-    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "version_replay.json").write_text(json.dumps(report, indent=1) + "\n")
     (out / "version_replay.md").write_text(markdown(report))

@@ -33,3 +33,20 @@ def seen_fraction(env_id: str, severity: float, envs: int = 16, steps: int = 50,
         vis += batch.S["vis"].sum()
         alive += batch.S["alive"].sum()
     return batch, vis / alive
+
+
+def random_rollout(env, seed: int = 0, steps: int = 30, action_seed: int | None = None) -> list[np.ndarray]:
+    """A single env's trajectory under uniform random torques drawn from ``action_seed`` (default ``seed``):
+    the reset observation, then each step's observation with its reward appended; a finished episode resets
+    (without a seed) and goes on. Two calls on equal envs give equal lists."""
+    from envs.hunt.layout import N_DOF
+
+    rng = np.random.default_rng(seed if action_seed is None else action_seed)
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for _ in range(steps):
+        obs, reward, terminated, truncated, _ = env.step(rng.uniform(-1, 1, N_DOF).astype(np.float32))
+        out.append(np.concatenate([obs, [reward]]))
+        if terminated or truncated:
+            out.append(env.reset()[0])
+    return out

@@ -9,10 +9,10 @@ from episodes import first_episode_captures
 
 import envs  # noqa: F401
 from agents import RandomAgent, VisualServoAgent
-from agents.oracle import hunt_batch
 from envs.creature import CreatureModel
 from envs.hunt import HuntingVectorEnv
 from envs.hunt.config import HuntConfig
+from envs.hunt.introspect import hunt_batch
 from envs.world import head_position
 from envs.world.ceiling import ReachModel, reachability_counts
 from pipeline.evaluation import episode_bounds

@@ -5,6 +5,7 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from episodes import random_rollout
 from gymnasium.utils.env_checker import check_env
 from oracle import oracle_action
 
@@ -85,19 +86,9 @@ def test_a_v0_id_names_the_latest_version(name):
     assert f"`{name}-v2`" in str(err.value) and "\n" not in str(err.value)
 
 
-def rollout(env, seed, n=60, rng_seed=0):
-    obs, _ = env.reset(seed=seed)
-    acts = np.random.default_rng(rng_seed).uniform(-1, 1, (n, N_DOF)).astype(np.float32)
-    out = [obs]
-    for a in acts:
-        obs, r, te, tr, info = env.step(a)
-        out.append(np.concatenate([obs, [r]]))
-    return out
-
-
 @pytest.mark.parametrize("tier", TIERS)
 def test_same_seed_same_trajectory_different_seeds_differ(tier):
-    a, b, c = (rollout(HuntingEnv(tier), s) for s in (5, 5, 6))
+    a, b, c = (random_rollout(HuntingEnv(tier), s, steps=60, action_seed=0) for s in (5, 5, 6))
     for x, y in zip(a, b, strict=True):
         np.testing.assert_array_equal(x, y)
     assert not np.array_equal(a[0], c[0])

@@ -1,4 +1,4 @@
-"""Bad env input is a ValueError naming the parameter at construction (issue 16), never a TypeError or a
+"""Bad env input is a ValueError naming the parameter at construction, never a TypeError or a
 ZeroDivisionError from inside the kernels or a late "physics failed"; scalars for ranges; reset before
 step; reset options; SB3's VecVideoRecorder on the SB3 adapter."""
 
@@ -8,23 +8,12 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from episodes import random_rollout
 
 import envs  # noqa: F401
 from envs.hunt import HuntConfig, HuntingEnv, HuntingVectorEnv
 from envs.hunt.layout import N_DOF
 from envs.world import EyeParams, WorldParams
-
-
-def rollout(env, seed=0, steps=30):
-    obs, _ = env.reset(seed=seed)
-    rng = np.random.default_rng(seed)
-    out = [obs]
-    for _ in range(steps):
-        obs, reward, terminated, _, _ = env.step(rng.uniform(-1, 1, N_DOF))
-        out += [obs, reward]
-        if terminated:
-            out.append(env.reset()[0])
-    return out
 
 
 # ---------------------------------------------------------------- scalars for ranges
@@ -35,7 +24,7 @@ def test_a_scalar_range_is_the_fixed_range(name, scalar, pair):
     env = gym.make("AmphibianHunt-v1", **{name: scalar})
     assert getattr(env.unwrapped.config.world, name) == pair
     same = HuntingEnv("standard", **{name: pair})
-    a, b = rollout(env.unwrapped), rollout(same)
+    a, b = random_rollout(env.unwrapped), random_rollout(same)
     assert len(a) == len(b)
     for x, y in zip(a, b, strict=True):
         np.testing.assert_array_equal(x, y)
@@ -166,10 +155,13 @@ def test_bounds_are_inclusive_where_documented():
     HuntConfig.from_kwargs("standard", quantize=1, refraction=0)
 
 
-def test_a_valid_edge_config_runs():
-    env = gym.make("AmphibianHuntHard-v1", physics_substeps=25, speed=(0.5, 1.0), climb_speed=1.0,
-                   tau_limit=tuple(100 * t for t in (0.5, 0.5, 0.5, 0.02, 0.05, 0.005, 0.2)))
-    rollout(env, steps=40)
+def test_a_valid_edge_config_runs_with_finite_observations():
+    limits = tuple(100 * t for t in (0.5, 0.5, 0.5, 0.02, 0.05, 0.005, 0.2))
+    env = gym.make("AmphibianHuntHard-v1", physics_substeps=25, speed=(0.5, 1.0), climb_speed=1.0, tau_limit=limits)
+    cfg = env.unwrapped.config
+    assert cfg.physics_substeps == 25 and cfg.world.speed == (0.5, 1.0) and cfg.tau_limit == limits
+    out = random_rollout(env, steps=40)
+    assert len(out) >= 41 and all(np.isfinite(x).all() for x in out)
 
 
 # ---------------------------------------------------------------- step before reset, reset options

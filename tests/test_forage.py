@@ -10,7 +10,7 @@ import pytest
 
 import envs  # noqa: F401  (registers the ids)
 from agents import OracleAgent
-from agents.oracle import ORDERS, _better, plan_targets
+from agents.planner import ORDERS, _better, plan_targets
 from agents.servo import prey_value_estimate
 from envs.hunt import HuntConfig
 from envs.hunt.scenarios import tier_params

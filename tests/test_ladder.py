@@ -1,4 +1,4 @@
-"""The assumption ladder (issue 14): each tier is a registered id with a severity in [0, 1]; severity 0 is its
+"""The assumption ladder: each tier is a registered id with a severity in [0, 1]; severity 0 is its
 base tier's world exactly, 1 the harshest documented setting, values in between interpolate the table's named
 parameters; and each tier's phenomenon really happens. The gymnasium / SB3 checkers, the random-step limits and
 the native-vector-equals-sync test run on every tier in tests/test_env.py."""

@@ -1,5 +1,5 @@
 """obs_mode="measurements": what the eyes measure, per eye and per detection, in an order that leaks nothing,
-with a history of frames (issue 14, item 3)."""
+with a history of frames."""
 
 import warnings
 

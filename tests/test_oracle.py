@@ -14,9 +14,11 @@ from episodes import first_episode_captures
 import envs  # noqa: F401
 import evaluate
 from agents import OracleAgent, VisualServoAgent
-from agents.oracle import ORDERS, PLAN_OVERHEAD, PLAN_SPEED, oracle_config, oracle_gains, plan_targets, true_states
+from agents.oracle import oracle_config, oracle_gains
+from agents.planner import ORDERS, PLAN_OVERHEAD, PLAN_SPEED, plan_targets
 from agents.servo import ServoGains
 from envs.hunt import HuntingEnv, HuntingVectorEnv
+from envs.hunt.introspect import true_states
 from envs.hunt.layout import N_DOF
 from envs.world.ceiling import ReachModel
 from pipeline.evaluation import episode_bounds

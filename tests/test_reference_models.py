@@ -13,7 +13,7 @@ from envs.world import WorldParams
 from pipeline.evaluation import AgentSpec, evaluate_agent
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
-# trained on v1: PPO's median-seed run of every tier and SAC's of its grid's four (issue 15's grids), and SAC's
+# trained on v1: PPO's median-seed run of every tier and SAC's of its grid's four (the benchmark's grids), and SAC's
 # seed-0 reference on easy, which has no SAC grid
 REQUIRED = [f"ppo-{t}" for t in SCENARIOS] + [f"sac-{t}" for t in ("easy", "standard", "hard", "leaves", "canopy")]
 # and every model exported since (`evaluate.py --benchmark ... --export-models models`: a median-seed run)
@@ -42,7 +42,7 @@ def test_the_standard_reference_hunts(algo):
 
 
 def test_each_algorithm_has_its_median_seed_model_on_every_tier_of_the_committed_results_and_it_reproduces():
-    """Issue 15: one reference model per algorithm and tier, the median seed (or, where the median run's model
+    """One reference model per algorithm and tier, the median seed (or, where the median run's model
     went with its machine, the nearest run here, said in the row), replayed on other held-out seeds inside its
     committed interval."""
     import json

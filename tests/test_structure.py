@@ -23,3 +23,74 @@ def test_a_servo_only_evaluation_imports_no_torch():
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "[]"
+
+
+PACKAGES = ("envs", "agents", "pipeline")  # lowest first: a package imports only those before it
+
+
+def _module_of(path: Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def import_graph() -> dict[str, set[str]]:
+    """Each project module -> the project modules it imports, at the top or inside a function (a lazy import
+    is still an edge). ``from pkg import name`` counts the submodule pkg.name where there is one, else pkg."""
+    import ast
+
+    modules = {_module_of(p): p for pkg in PACKAGES for p in (ROOT / pkg).rglob("*.py")}
+    graph: dict[str, set[str]] = {}
+    for name, path in modules.items():
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        edges = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    up = package.split(".")[: len(package.split(".")) - (node.level - 1)]
+                    base = ".".join(up + ([base] if base else []))
+                targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in modules else base for a in node.names]
+            else:
+                continue
+            edges |= {t for t in targets if t in modules and t != name}
+        graph[name] = edges
+    return graph
+
+
+def find_circle(graph: dict[str, set[str]]) -> list[str] | None:
+    """The first import circle found (modules, the first repeated at the end), or None. A package importing its
+    own submodules (its re-exports) is no circle."""
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+
+    def visit(m: str, path: list[str]) -> list[str] | None:
+        state[m] = 1
+        for n in sorted(graph[m]):
+            if n.startswith(m + "."):
+                continue
+            if state.get(n) == 1:
+                return path[path.index(n):] + [n]
+            if n not in state and (found := visit(n, path + [n])):
+                return found
+        state[m] = 2
+        return None
+
+    for m in sorted(graph):
+        if m not in state and (found := visit(m, [m])):
+            return found
+    return None
+
+
+def test_the_import_graph_has_no_circles():
+    graph = import_graph()
+    assert "agents.planner" in graph["agents.servo"] and "envs.hunt.errors" in graph["envs.hunt.scenarios"]
+    assert find_circle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert find_circle(graph) is None, " -> ".join(find_circle(graph))
+
+
+def test_no_package_imports_one_above_it():
+    for name, edges in import_graph().items():
+        rank = PACKAGES.index(name.split(".")[0])
+        above = sorted(e for e in edges if PACKAGES.index(e.split(".")[0]) > rank)
+        assert not above, (name, above)

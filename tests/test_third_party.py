@@ -1,4 +1,4 @@
-"""Third-party clients, unmodified, on the env and the committed configs (issue 16).
+"""Third-party clients, unmodified, on the env and the committed configs.
 
 - RL Baselines3 Zoo (`rl_zoo3`, in the `dev` extra) trains PPO and SAC from `configs/ppo.yaml` /
   `configs/sac.yaml` as they are committed: the files are in the Zoo's format, and mean the same there as in

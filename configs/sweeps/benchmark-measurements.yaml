@@ -1,4 +1,4 @@
-# Issue 15's PPO on the observation that carries none of the report's assumptions: obs_mode="measurements"
+# The benchmark's PPO on the observation that carries none of the report's assumptions: obs_mode="measurements"
 # (each eye's detections in image order, 3 frames; docs/env.md) on every ladder tier at severity 1 x 3
 # training seeds (the fewest that give a verdict, `pipeline.benchmark.MIN_SEEDS_FOR_VERDICT`: a comparison of
 # observations against the features grid's 5, not the headline), on Ray Tune.

@@ -1,4 +1,4 @@
-# Issue 15's PPO from the eye images: obs_mode="pixels" (two 64 x 64 eye images and the proprioception; SB3's
+# The benchmark's PPO from the eye images: obs_mode="pixels" (two 64 x 64 eye images and the proprioception; SB3's
 # MultiInputPolicy puts a NatureCNN on the images) on easy and standard x 3 training seeds, on Ray Tune.
 #   python train.py --sweep configs/sweeps/benchmark-pixels.yaml  # -> runs/sweeps/benchmark-pixels/ (resumable)
 #   python evaluate.py --benchmark runs/sweeps/benchmark-ppo runs/sweeps/benchmark-pixels --out results

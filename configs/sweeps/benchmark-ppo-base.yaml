@@ -1,4 +1,4 @@
-# Issue 15's PPO on the base tiers where the classical servo already catches nearly everything (easy and
+# The benchmark's PPO on the base tiers where the classical servo already catches nearly everything (easy and
 # standard) x 10 training seeds, 1M env steps each, on Ray Tune. 1M, not hard's 3M: `make run`'s 600k steps
 # already come within 0.02 of the servo on standard, and the grid's time goes to the tiers that discriminate.
 #   python train.py --sweep configs/sweeps/benchmark-ppo-base.yaml   # -> runs/sweeps/benchmark-ppo-base/

@@ -1,4 +1,4 @@
-# Issue 15's PPO grid: hard and each assumption-ladder tier at its default severity 1, 3M env steps each (the
+# The benchmark's PPO grid: hard and each assumption-ladder tier at its default severity 1, 3M env steps each (the
 # committed PPO models' budget on hard), on Ray Tune. Hard has 10 training seeds; the ladder tiers 5, the
 # issue's floor where throughput does not allow 10 (leaves has 6: its sixth ran before the grid was cut).
 # Easy and standard, where every agent saturates, are benchmark-ppo-base.yaml's (1M steps, 10 seeds).

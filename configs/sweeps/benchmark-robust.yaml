@@ -1,4 +1,4 @@
-# Issue 15's third robustness regime: PPO trained with each episode's severity drawn from 0, 0.25, 0.5, 0.75
+# The benchmark's third robustness regime: PPO trained with each episode's severity drawn from 0, 0.25, 0.5, 0.75
 # and 1 (`severity_levels`, envs/hunt/levels.py) on every hard-based ladder tier x 3 training seeds (the
 # fewest that give a verdict, `pipeline.benchmark.MIN_SEEDS_FOR_VERDICT`: a comparison of training regimes, not
 # the headline; 5 would add 5 h of this machine), on Ray

@@ -1,4 +1,4 @@
-# Issue 15's SAC runs: the off-policy learner (configs/sac.yaml: 5-step returns, the Zoo's settings for
+# The benchmark's SAC runs: the off-policy learner (configs/sac.yaml: 5-step returns, the Zoo's settings for
 # torque-driven robots) on standard, hard and two ladder tiers (leaves and canopy, the two where the classical
 # hunter falls furthest) x 3 training seeds, on Ray Tune.
 #   python train.py --sweep configs/sweeps/benchmark-sac.yaml     # -> runs/sweeps/benchmark-sac/ (resumable)

@@ -17,6 +17,7 @@ from envs.creature.params import N_DOF
 from envs.world import EyeParams, WorldParams, creature_params_for
 from envs.world.params import FLIGHT_SIGMAS, MAX_INSECT_SPEED, _is_int, _is_real
 
+from .errors import UnknownParameterError
 from .scenarios import SCENARIOS, tier_params
 
 # actuator limits per coordinate (q1 q2 q3 q5 q6 q7 q8): N, N, N, N m, N, N m, N
@@ -33,11 +34,6 @@ MAX_PHYSICS_SUBSTEPS = 10_000  # 2 us steps at 50 Hz, 25x finer than the 0.05 ms
 # tau_limit and velocity_limit: at most 100x the frog-sized defaults (at 1000x tau_limit random torques make
 # the 0.5 ms steps fail)
 MAX_LIMIT_FACTOR = 100.0
-
-class UnknownParameterError(TypeError, ValueError):
-    """An unknown keyword: a ValueError naming it, and the TypeError Python raises for unexpected keywords
-    (what libraries such as TorchRL probe for when they try optional arguments like ``frameskip``)."""
-
 
 MAX_FATIGUE = 100.0  # 1/J: HuntConfig.fatigue, a 10 mJ stamina (one strike's work is of that order)
 ACTION_MODES = ("torque", "velocity")

@@ -1,6 +1,6 @@
 """`SeverityLevels`: a ladder tier's envs, each episode at a severity drawn anew (domain randomization).
 
-Training over a ladder tier's whole severity range (issue 15's third robustness regime) needs every episode
+Training over a ladder tier's whole severity range (the benchmark's third robustness regime) needs every episode
 to draw its severity. One `HuntBatch` per level (all of the same record types, so no new compilation) holds
 the N envs; an env lives in the batch of its episode's level and only that batch steps it (`HuntBatch.step`'s
 ``active``), so the fused kernel still does all the work. At each reset the env's own Generator first draws

@@ -5,7 +5,7 @@
 * hard: 2-5 faster insects that climb and dive and may leave the arena for good, 1 px noise, a wider
   arena, and a heavier, larger (so draggier) tongue tip.
 
-The assumption ladder (issue 14; docs/env.md, "The assumption ladder"): each ladder tier breaks one named
+The assumption ladder (docs/env.md, "The assumption ladder"): each ladder tier breaks one named
 assumption of the seed report, on its ``base`` tier's world. Its ``severity`` table names the physical
 parameters the phenomenon sets, each as (value at severity 0, value at severity 1): severity 0 is the base
 tier's world exactly (the values at 0 are the base's), severity 1 the harshest documented setting, and a
@@ -49,6 +49,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from .errors import UnknownParameterError
 
 DEFAULT_SEVERITY = 1.0  # a ladder id made without `severity`: its phenomenon at full strength
 
@@ -232,6 +234,10 @@ def env_id(tier: str, version: int = LATEST_VERSION) -> str:
     return SCENARIOS[tier]["id"].removesuffix("-v1") + f"-v{version}"
 
 
+# every registered id -> its tier, in registration order (envs/__init__.py: tier by tier, each version)
+TIER_OF: dict[str, str] = {env_id(t, v): t for t in SCENARIOS for v in VERSIONS}
+
+
 def version_of(id_: str) -> int:
     """The version an id of this project names (``AmphibianHunt-v2`` -> 2)."""
     head, sep, tail = id_.rpartition("-v")
@@ -271,8 +277,6 @@ def tier_params(scenario: str, severity: object = None) -> dict:
     tier = SCENARIOS[scenario]
     if "severity" not in tier:
         if severity is not None:
-            from .config import UnknownParameterError
-
             raise UnknownParameterError(f"unknown parameter 'severity' for scenario {scenario!r}: only the ladder "
                                         f"tiers {list(LADDER)} take a severity (unexpected keyword argument "
                                         f"'severity')")
