@@ -4,9 +4,9 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-# `make run`: PPO on the standard tier (TIMESTEPS env steps: at the default, about 3 minutes of training on
-# 2 cores, enough to come within 0.02 of the servo), then its evaluation against the servo, random and the
-# committed reference models on 200 held-out episodes.
+# `make run`: PPO on AmphibianHunt-v2, the standard tier (TIMESTEPS env steps: at the default, 4-6 minutes of
+# training on 2 cores, measured on v1), then its evaluation against the servo, random and the committed
+# reference models on 200 held-out episodes.
 TIMESTEPS ?= 600000
 EPISODES ?= 200
 RUN_DIR ?= runs/make-run

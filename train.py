@@ -23,6 +23,8 @@ an earlier session and is skipped.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import errno
 import sys
 import warnings
 from pathlib import Path
@@ -31,6 +33,7 @@ import gymnasium  # noqa: E402, F401  (first: importing it puts its own warning 
 
 # an older env version named here is a choice (a v1 model replayed, a v1 result reproduced); gymnasium's
 # out-of-date warning on it would break the one-line errors
+WRITE_FAULTS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM)  # the disk refused a write
 warnings.filterwarnings("ignore", message=r".*is out of date\. You should consider upgrading",
                         category=DeprecationWarning)
 
@@ -187,7 +190,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.sweep is None:
         set_threads(args.threads)
     from agents.errors import ConfigError
-    from pipeline.training import resolve, train
+    from pipeline.run_lock import run_lock
+    from pipeline.training import resolve, run_dir_of, train
 
     try:
         if args.sweep is not None:
@@ -198,12 +202,20 @@ def main(argv: list[str] | None = None) -> int:
             for key, value in RUN_DEFAULTS.items():
                 if getattr(args, key) is None:
                     setattr(args, key, value)
-        cfg, run_dir = resolve(args)
-        set_numba_layer(int(cfg["hyperparams"].get("n_envs", 1)))
-        cfg["threads"] = thread_settings(args.threads or (cfg.get("threads") or {}).get("torch"))
-        return train(cfg, run_dir, args.resume, progress=not args.no_progress)
+        # one process per run folder, taken before --force clears it (a missing checkpoint: resolve names it)
+        missing = args.resume is not None and not Path(args.resume).is_file()
+        with contextlib.nullcontext() if missing else run_lock(run_dir_of(args)):
+            cfg, run_dir = resolve(args)
+            set_numba_layer(int(cfg["hyperparams"].get("n_envs", 1)))
+            cfg["threads"] = thread_settings(args.threads or (cfg.get("threads") or {}).get("torch"))
+            return train(cfg, run_dir, args.resume, progress=not args.no_progress)
     except ConfigError as exc:
         return _fail(str(exc))
+    except OSError as exc:  # a full or read-only disk: checkpoints are atomic, so the last complete one stands
+        if exc.errno not in WRITE_FAULTS:
+            raise
+        return _fail(f"cannot write {exc.filename or 'the run folder'}: {exc.strerror or exc}; the last complete "
+                     "checkpoint is kept (--resume it once there is room)")
 
 
 if __name__ == "__main__":

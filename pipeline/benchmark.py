@@ -36,6 +36,7 @@ from envs.hunt import HuntConfig
 from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS, TIER_OF
 
 from . import run_records as rr
+from .atomic import atomic_path, write_text_atomic
 from .eval_cache import code_identity, evaluate_cached
 from .evaluation import BEST_CLASSICAL, evaluate_agent, learning_curve, parse_agents
 from .stats import iqm, stratified_bootstrap_ci
@@ -408,7 +409,8 @@ def plot_robustness(curves: list[dict[str, Any]], path: Path) -> None:
     right = rest[-1].get_position()
     fig.legend([handles[n] for n in legends], legends, fontsize=8, frameon=False, loc="center",
                bbox_to_anchor=((box.x0 + right.x1) / 2, (box.y0 + box.y1) / 2))
-    fig.savefig(path, dpi=100)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=100)
     plt.close(fig)
 
 
@@ -537,7 +539,8 @@ def plot_learning(curves: list[dict[str, Any]], path: Path) -> None:
     if curves:
         axes[0, 0].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=100)
     plt.close(fig)
 
 
@@ -692,7 +695,8 @@ def plot_profile(results: dict[str, Any], path: Path) -> None:
             ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
 
 
@@ -849,8 +853,8 @@ def verify_reference_models(results: dict[str, Any], seed: int, episodes: int | 
 def write_results(results: dict[str, Any], out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
     public = {**results, "runs": [rr.public_run(r) for r in results["runs"]]}
-    (out / "benchmark.json").write_text(json.dumps(public, indent=2))
-    (out / "benchmark.md").write_text(markdown(results))
+    write_text_atomic(out / "benchmark.json", json.dumps(public, indent=2))  # whole or the old (two writers too)
+    write_text_atomic(out / "benchmark.md", markdown(results))
     plot_profile(results, out / "benchmark_profile.png")
     if results.get("robustness"):
         plot_robustness(results["robustness"], out / "robustness.png")

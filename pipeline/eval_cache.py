@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -32,6 +31,7 @@ from typing import Any
 from agents.policy import PolicyAgent
 from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, TIER_OF
 
+from .atomic import write_text_atomic
 from .evaluation import AgentSpec, evaluate_agent
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -135,7 +135,5 @@ def evaluate_cached(spec: AgentSpec, env_id: str, episodes: int, seed: int,
             return {**row, "agent": spec.name, "model": None if spec.path is None else str(spec.path)}
     row = evaluate_agent(spec, env_id, episodes, seed, env_kwargs)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp")  # one per writer: two processes never share it
-    tmp.write_text(json.dumps(row))
-    tmp.replace(path)  # whole or not at all
+    write_text_atomic(path, json.dumps(row))  # whole or not at all, one temporary file per writer
     return row

@@ -60,6 +60,13 @@ def missing_state(ckpt: Path, cfg: dict[str, Any]) -> list[str]:
     return missing
 
 
+def run_dir_of(args: argparse.Namespace) -> Path:
+    """The run folder a train.py invocation writes: the checkpoint's run when resuming, else --run-dir."""
+    if args.resume is not None:
+        return Path(args.resume).parent.parent
+    return Path(args.run_dir or f"runs/{args.algo}-{args.env}-{args.seed}")
+
+
 def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
     """The resolved run configuration and run directory (from the checkpoint's run when resuming)."""
     import yaml
@@ -73,7 +80,7 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
         if not ckpt.is_file():
             raise ConfigError(f"checkpoint not found: {ckpt}")
         algo = model_algo(ckpt)  # a truncated, empty or foreign zip is refused here, not deep inside SB3
-        run_dir = ckpt.parent.parent
+        run_dir = run_dir_of(args)
         cfg_file = run_dir / "config.yaml"
         if not cfg_file.is_file():
             raise ConfigError(f"no config.yaml in the checkpoint's run {run_dir}")
@@ -96,7 +103,7 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
         if args.timesteps is not None:
             cfg["timesteps"] = args.timesteps
         return cfg, run_dir
-    run_dir = Path(args.run_dir or f"runs/{args.algo}-{args.env}-{args.seed}")
+    run_dir = run_dir_of(args)
     held = [name for name in ("model.zip", "config.yaml") if (run_dir / name).exists()]
     if held and not getattr(args, "force", False):
         raise ConfigError(f"{run_dir} already holds a run ({held[0]}): --resume CHECKPOINT continues it, "

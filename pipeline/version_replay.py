@@ -26,6 +26,7 @@ import numpy as np
 
 from envs.hunt.scenarios import LATEST_VERSION, SCENARIOS, TIER_OF, env_id, version_of
 
+from .atomic import write_text_atomic
 from .benchmark import _score, _score_cis
 from .evaluation import evaluate_agent, parse_agents
 
@@ -127,8 +128,8 @@ def main(argv: list[str] | None = None) -> int:
     report = {"date": date.today().isoformat(), "machine": f"{platform.machine()}, {numba.config.NUMBA_NUM_THREADS} "
               f"cores", "rows": rows}
     out.mkdir(parents=True, exist_ok=True)
-    (out / "version_replay.json").write_text(json.dumps(report, indent=1) + "\n")
-    (out / "version_replay.md").write_text(markdown(report))
+    write_text_atomic(out / "version_replay.json", json.dumps(report, indent=1) + "\n")
+    write_text_atomic(out / "version_replay.md", markdown(report))
     print(f"version_replay: {sum(r['agree'] for r in rows)} of {len(rows)} agree; wrote {out / 'version_replay.md'}")
     return 0
 

@@ -122,6 +122,8 @@ class HuntingEnv(gym.Env):
         if options:
             raise ValueError(f"HuntingEnv.reset takes no options (set parameters at construction: "
                              f"gym.make(id, **overrides)), got unknown option keys {sorted(map(str, options))}")
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0):
+            raise ValueError(f"seed must be None or an integer >= 0, got {seed!r}")
         super().reset(seed=seed)
         self._rngs = [self.np_random]
         self._batch.reset([0], self._rngs)
@@ -132,7 +134,10 @@ class HuntingEnv(gym.Env):
     def step(self, action):
         if not self._rngs:
             raise gym.error.ResetNeeded("call reset() before step()")
-        action = np.asarray(action, dtype=np.float64)
+        try:
+            action = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"action must be {N_DOF} numbers, got {action!r}: {exc}") from None
         if action.shape != (N_DOF,):
             raise ValueError(f"action must have shape ({N_DOF},), got {action.shape}")
         self._action[0] = action

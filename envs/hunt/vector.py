@@ -69,6 +69,10 @@ class HuntingVectorEnv(VectorEnv):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed list needs {self.num_envs} entries, got {len(seeds)}")
+        bad = [s for s in seeds if s is not None and (isinstance(s, bool) or not isinstance(s, int | np.integer)
+                                                      or s < 0)]
+        if bad:
+            raise ValueError(f"seed must be None, an integer >= 0 or a list of them, got {bad[0]!r}")
         mask = np.ones(self.num_envs, dtype=bool)
         if options is not None and not isinstance(options, dict):
             raise ValueError(f"options must be a dict or None, got {options!r}")
@@ -91,7 +95,10 @@ class HuntingVectorEnv(VectorEnv):
         return self._batch.observations(), self._info(idx)
 
     def step(self, actions):
-        actions = np.asarray(actions, dtype=np.float64)
+        try:
+            actions = np.asarray(actions, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"actions must be ({self.num_envs}, {N_DOF}) numbers: {exc}") from None
         if actions.shape != (self.num_envs, N_DOF):
             raise ValueError(f"actions must have shape ({self.num_envs}, {N_DOF}), got {actions.shape}")
         if not self._was_reset.all():

@@ -1,0 +1,133 @@
+"""Kills survived: `train.py` SIGKILLed again and again and resumed each time, with nothing lost.
+
+A short PPO run (4 envs of `AmphibianHuntEasy-v2`, a checkpoint every 128 env steps) is started, killed with
+SIGKILL, resumed with `--resume` from its latest complete checkpoint (started afresh with `--force` while it
+has none), killed again, ``--kills`` times, then let finish. The moments are drawn from a seeded Generator:
+every third kill waits for a checkpoint write (a file in the checkpoints' `.partial` folder) and lands inside
+it; the others fall at a uniform moment of the attempt. After each kill, every checkpoint zip on disk must
+be readable; at the end the run must have finished (exit 0), its model load with at least the run's steps,
+and the TensorBoard curve (`time/fps` steps over every attempt's event file) have no rollout missing (no gap
+of two rollouts) and no more repeats per kill than one checkpoint interval's rollouts. Writes a JSON summary.
+
+Run: `.venv/bin/python benchmarks/kill_resume.py --kills 20` (about 4 minutes on 2 cores); the short form in
+`make test` (tests/test_kill_resume.py) kills 3 times.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+N_ENVS, N_STEPS, EVERY = 4, 32, 128
+ROLLOUT = N_ENVS * N_STEPS
+FLAGS = ["--algo", "ppo", "--env", "AmphibianHuntEasy-v2", "--n-envs", str(N_ENVS), "--checkpoint-every",
+         str(EVERY), "--eval-every", "100000", "--eval-episodes", "2", "--no-progress", "-p", f"n_steps={N_STEPS}",
+         "-p", "batch_size=64", "-p", "n_epochs=1"]
+
+
+def _command(run: Path, timesteps: int) -> list[str]:
+    sys.path.insert(0, str(ROOT))
+    from pipeline.training import latest_checkpoint
+
+    ckpt = latest_checkpoint(run)
+    if ckpt is not None:
+        return [sys.executable, "train.py", "--resume", str(ckpt), "--no-progress"]
+    return [sys.executable, "train.py", *FLAGS, "--timesteps", str(timesteps), "--run-dir", str(run), "--force"]
+
+
+def _wait_for_write(p: subprocess.Popen, partial: Path, limit_s: float) -> bool:
+    """Poll until a checkpoint file is being written (True) or the attempt ends or the time is up (False)."""
+    end = time.monotonic() + limit_s
+    while time.monotonic() < end and p.poll() is None:
+        if partial.is_dir() and any(partial.iterdir()):
+            return True
+        time.sleep(0.0005)
+    return False
+
+
+def tb_steps(run: Path) -> list[int]:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    steps = []
+    for f in sorted((run / "tb").rglob("events.out.tfevents.*")):
+        ea = EventAccumulator(str(f))
+        ea.Reload()
+        if "time/fps" in ea.Tags()["scalars"]:
+            steps += [e.step for e in ea.Scalars("time/fps")]
+    return steps
+
+
+def kill_and_resume(run: Path, kills: int, seed: int = 0, timesteps: int | None = None) -> dict:
+    """Kill and resume a run of ``timesteps`` (default 3000 per kill, so the kills fall before its end)."""
+    timesteps = timesteps or 3000 * kills
+    rng = np.random.default_rng(seed)
+    inside = at_random = finished_early = 0
+    for k in range(kills):
+        p = subprocess.Popen(_command(run, timesteps), cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+        if k % 3 == 0:
+            hit = _wait_for_write(p, run / "checkpoints" / ".partial", limit_s=120)
+        else:
+            time.sleep(rng.uniform(3.0, 7.0))  # train.py takes ~3 s to import; then it trains
+            hit = False
+        if p.poll() is not None:  # it finished (or failed) before the kill
+            finished_early += 1
+            err = p.stderr.read().decode()
+            if p.returncode != 0:
+                raise AssertionError(f"attempt {k} exited {p.returncode}: {err[-500:]}")
+            break
+        p.kill()
+        p.wait()
+        p.stderr.close()
+        inside += hit
+        at_random += not hit
+        for z in (run / "checkpoints").glob("rl_model_*_steps.zip"):
+            assert zipfile.is_zipfile(z) and zipfile.ZipFile(z).testzip() is None, f"unreadable {z} after kill {k}"
+    last = subprocess.run(_command(run, timesteps), cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert last.returncode == 0, last.stderr[-800:]
+    sys.path.insert(0, str(ROOT))
+    from agents.policy import load_model
+
+    model = load_model("ppo", run / "model.zip")
+    assert model.num_timesteps >= timesteps, model.num_timesteps
+    steps = tb_steps(run)
+    unique = sorted(set(steps))
+    gaps = np.diff([0, *unique])
+    repeats = len(steps) - len(unique)
+    kills_done = inside + at_random
+    # a resumed attempt logs from its checkpoint's step, which may fall a few env steps past the last point
+    # logged before the kill; a lost rollout would leave a gap of two
+    assert gaps.max() < 2 * ROLLOUT, f"the curve has a gap of {gaps.max()} steps"
+    assert repeats <= kills_done * (EVERY // ROLLOUT + 1), f"{repeats} repeated points over {kills_done} kills"
+    return {"kills": kills_done, "inside_a_write": inside, "at_random": at_random, "finished_before_a_kill":
+            finished_early, "final_steps": int(model.num_timesteps), "curve_points": len(steps),
+            "repeated_points": repeats, "widest_gap": int(gaps.max()), "checkpoint_every": EVERY,
+            "rollout": ROLLOUT, "survived": True}
+
+
+def main(argv: list[str] | None = None) -> int:
+    import tempfile
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--kills", type=int, default=20)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--timesteps", type=int, default=None, help="the run's env steps (default 3000 per kill)")
+    ap.add_argument("--out", default=str(ROOT / "results" / "kill_resume.json"))
+    args = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory() as d:
+        result = kill_and_resume(Path(d) / "run", args.kills, args.seed, args.timesteps)
+    result["date"] = time.strftime("%Y-%m-%d")
+    print(json.dumps(result, indent=1))
+    Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
