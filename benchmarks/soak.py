@@ -2,14 +2,14 @@
 
 For each tier (the three base tiers and three ladder tiers at severity 1) and each policy (uniform random
 and bang-bang torques), a `HuntingVectorEnv` of 1024 envs at the latest version steps ``--steps`` env steps
-in all (default 10^7 each, after a warm-up that compiles every kernel: one episode of 64 envs), resetting
-at the tier's time limit: every observation, reward and the physics
-state (q, qd, the insects' positions and velocities) is checked finite at every step; the resident memory
-is read after the warm-up (the first tenth) and at the end; steps/s is timed over the first tenth (less its
-first step) and over the last tenth. Writes results/soak.json (or ``--out``).
+in all (default 10^7 each), resetting at the tier's time limit, after an uncounted warm-up of one whole
+episode and its reset: every observation, reward and physics value (q, qd, the insects' positions and
+velocities) is checked finite at every counted step; the resident memory is read after the first counted
+tenth and at the end; steps/s is timed over the first tenth (less its first step) and the last tenth.
+Writes results/soak.json (or ``--out``).
 
 Run: `.venv/bin/python benchmarks/soak.py` (10^7 steps per case, 12 cases: about an hour on 2 cores);
-the short form in `make test` (tests/test_soak.py) soaks 10^5 steps of 64 envs, so episodes end and reset.
+the short form in `make test` (tests/test_soak.py) soaks 10^5 steps of 64 envs.
 """
 
 from __future__ import annotations
@@ -26,7 +26,6 @@ import numba
 import numpy as np
 
 from envs.hunt import HuntingVectorEnv
-from envs.hunt.core import PARALLEL_MIN_BATCH
 from envs.hunt.layout import N_DOF
 from envs.hunt.scenarios import LATEST_VERSION, SCENARIOS, VERSIONS
 
@@ -42,24 +41,16 @@ def rss_bytes() -> int:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 
-def warm_up(tier: str, limit: int) -> None:
-    """Every kernel the soak will call compiled first (numba compiles a path on its first call, and its memory
-    would count as growth): 64 envs of the tier (the parallel paths start at 64) through one episode's end."""
-    n = PARALLEL_MIN_BATCH
-    env = HuntingVectorEnv(n, scenario=tier, max_episode_steps=limit, **VERSIONS[LATEST_VERSION])
-    env.reset(seed=0)
-    rng = np.random.default_rng(1)
-    for _ in range(limit + 2):
-        env.step(rng.uniform(-1, 1, (n, N_DOF)))
-
-
 def soak(tier: str, policy: str, steps: int, n_envs: int = N_ENVS, seed: int = 0) -> dict:
     """One case's figures (module doc); raises AssertionError at the first non-finite value."""
     limit = SCENARIOS[tier]["max_episode_steps"]
-    warm_up(tier, limit)
     env = HuntingVectorEnv(n_envs, scenario=tier, max_episode_steps=limit, **VERSIONS[LATEST_VERSION])
     rng = np.random.default_rng(seed)
     obs, _ = env.reset(seed=seed)
+    # warm-up, not counted: one whole episode and its reset, so every kernel path is compiled and every
+    # buffer the autoreset needs exists (their memory is not growth)
+    for _ in range(limit + 2):
+        env.step(rng.uniform(-1, 1, (n_envs, N_DOF)))
     batches = max(10, -(-steps // n_envs))
     tenth = max(1, batches // 10)
     times = np.zeros(batches)

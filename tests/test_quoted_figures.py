@@ -1,0 +1,54 @@
+"""The docs' quoted figures are the results files they name: docs/performance.md's env speed table
+(`results/performance.json`) and physics floor (`results/physics_floor.json`), docs/reliability.md's kill
+figures (`results/kill_resume.json`). A results file regenerated without its doc, or a doc edited by hand,
+fails here. (README's figures are generated blocks, checked by `pipeline.headline --check`.)"""
+
+import json
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _doc(name: str) -> str:
+    return (ROOT / "docs" / name).read_text()
+
+
+def _number(text: str) -> float:
+    return float(text.replace(",", "").strip())
+
+
+def test_the_env_speed_table_is_performance_json():
+    ids = json.loads((ROOT / "results" / "performance.json").read_text())["envs"]["ids"]
+    rows = re.findall(r"^\| (AmphibianHunt\w*-v2) \| ([\d,]+) \| ([\d.]+) \| ([\d,]+) \| ([\d.]+) \|$", _doc(
+        "performance.md"), re.M)
+    assert {r[0] for r in rows} == {i for i in ids if i.endswith("-v2")}  # every v2 id, once
+    for env_id, single, single_ratio, vector, vector_ratio in rows:
+        r = ids[env_id]
+        assert _number(single) == round(r["single_steps_per_s"]) and _number(vector) == round(r["vector_steps_per_s"])
+        for quoted, value in ((single_ratio, r["single_ratio"]), (vector_ratio, r["vector_ratio"])):
+            digits = len(quoted.split(".")[1])
+            assert _number(quoted) == round(value, digits), (env_id, quoted, value)
+
+
+def test_the_floor_table_is_physics_floor_json():
+    rows = json.loads((ROOT / "results" / "physics_floor.json").read_text())["rows"]
+    doc = _doc("performance.md")
+    for r in rows:
+        tol = f"{r['tol_m']:.0e}".replace("e-0", "e-") if r["tol_m"] else None  # 5e-05 is written 5e-5
+        name = f"ROS34PW2, tol {tol} m" if r["method"] == "rosw" else f"RK4 x {r['substeps']}"
+        line = next((x for x in doc.splitlines() if x.startswith(f"| {name}") or x.startswith(f"| **{name}")), None)
+        assert line is not None, name
+        cells = [c.strip().strip("*") for c in line.strip("|").split("|")]
+        quoted = cells[1].split()[0]
+        digits = len(quoted.split(".")[1]) if "." in quoted else 0
+        assert round(1e3 * r["worst_tip_error_m"], digits) == float(quoted), (name, cells[1])
+        assert _number(cells[2]) == round(r["evaluations"], 1) and _number(cells[4]) == round(r["us_per_state"], 1)
+
+
+def test_the_kill_figures_are_kill_resume_json():
+    r = json.loads((ROOT / "results" / "kill_resume.json").read_text())
+    doc = " ".join(_doc("reliability.md").split())  # the prose's line breaks as spaces
+    assert f"{r['kills']} kills survived of {r['kills']} tried, {r['inside_a_write']}" in doc and r["survived"]
+    assert f"finished its {r['final_steps']:,} steps" in doc and f"has {r['curve_points']} points" in doc
+    assert f"widest gap {r['widest_gap']} env steps" in doc
