@@ -52,3 +52,14 @@ def test_the_kill_figures_are_kill_resume_json():
     assert f"{r['kills']} kills survived of {r['kills']} tried, {r['inside_a_write']}" in doc and r["survived"]
     assert f"finished its {r['final_steps']:,} steps" in doc and f"has {r['curve_points']} points" in doc
     assert f"widest gap {r['widest_gap']} env steps" in doc
+
+
+def test_the_soak_table_is_soak_json():
+    cases = json.loads((ROOT / "results" / "soak.json").read_text())["cases"]
+    rows = re.findall(r"^\| (\w+) \| (random|bang) \| ([\d,]+) \| ([\d,]+) \| ([\d.]+) MB \| ([\d.]+) % \|", _doc(
+        "reliability.md"), re.M)
+    assert len(rows) == len(cases)
+    for (tier, policy, steps, episodes, rss, growth), c in zip(rows, cases, strict=True):
+        assert (tier, policy) == (c["tier"], c["policy"]) and c["finite"]
+        assert _number(steps) == c["env_steps"] and _number(episodes) == c["episodes"]
+        assert float(rss) == round(c["rss_after_warmup_mb"], 1) and float(growth) == round(100 * c["rss_growth"], 2)
