@@ -2,10 +2,10 @@
 
 A short PPO run (4 envs of `AmphibianHuntEasy-v2`, a checkpoint every 128 env steps) is started, killed with
 SIGKILL, resumed with `--resume` from its latest complete checkpoint (started afresh with `--force` while it
-has none), killed again, ``--kills`` times, then let finish. The moments are drawn from a seeded Generator:
-every third kill waits for a checkpoint write (a file in the checkpoints' `.partial` folder) and lands inside
-it; the others fall at a uniform moment of the attempt. After each kill, every checkpoint zip on disk must
-be readable; at the end the run must have finished (exit 0), its model load with at least the run's steps,
+has none), killed again, ``--kills`` times, then let finish. Every third kill waits for a checkpoint write
+(a file in the checkpoints' `.partial` folder) and lands inside it; the others fall at a moment drawn from a
+seeded Generator: 1-5 checkpoints into the attempt, then 0-0.3 s. After each kill, every checkpoint zip on
+disk must be readable; at the end the run must have finished (exit 0), its model load with at least the run's steps,
 and the TensorBoard curve (`time/fps` steps over every attempt's event file) have no rollout missing (no gap
 of two rollouts) and no more repeats per kill than one checkpoint interval's rollouts. Writes a JSON summary.
 
@@ -53,6 +53,17 @@ def _wait_for_write(p: subprocess.Popen, partial: Path, limit_s: float) -> bool:
     return False
 
 
+def _wait_for_checkpoints(p: subprocess.Popen, folder: Path, n: int, limit_s: float) -> None:
+    """Poll until ``n`` more complete checkpoints than now are on disk, or the attempt ends or the time is up."""
+    def count() -> int:
+        return len(list(folder.glob("rl_model_*_steps.zip"))) if folder.is_dir() else 0
+
+    target = count() + n
+    end = time.monotonic() + limit_s
+    while time.monotonic() < end and p.poll() is None and count() < target:
+        time.sleep(0.002)
+
+
 def tb_steps(run: Path) -> list[int]:
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
@@ -66,16 +77,18 @@ def tb_steps(run: Path) -> list[int]:
 
 
 def kill_and_resume(run: Path, kills: int, seed: int = 0, timesteps: int | None = None) -> dict:
-    """Kill and resume a run of ``timesteps`` (default 3000 per kill, so the kills fall before its end)."""
-    timesteps = timesteps or 3000 * kills
+    """Kill and resume a run of ``timesteps`` (default 1000 per kill and 2000 more: an attempt killed at random
+    gets at most 5 checkpoints, 640 steps, past its start, so every kill falls before the run's end)."""
+    timesteps = timesteps or 1000 * kills + 2000
     rng = np.random.default_rng(seed)
     inside = at_random = finished_early = 0
     for k in range(kills):
         p = subprocess.Popen(_command(run, timesteps), cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         if k % 3 == 0:
             hit = _wait_for_write(p, run / "checkpoints" / ".partial", limit_s=120)
-        else:
-            time.sleep(rng.uniform(3.0, 7.0))  # train.py takes ~3 s to import; then it trains
+        else:  # a random moment after 1-5 more checkpoints, so every kill falls before the run's end
+            _wait_for_checkpoints(p, run / "checkpoints", int(rng.integers(1, 6)), limit_s=120)
+            time.sleep(rng.uniform(0.0, 0.3))
             hit = False
         if p.poll() is not None:  # it finished (or failed) before the kill
             finished_early += 1
@@ -118,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--kills", type=int, default=20)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--timesteps", type=int, default=None, help="the run's env steps (default 3000 per kill)")
+    ap.add_argument("--timesteps", type=int, default=None, help="the run's env steps (default 1000 per kill + 2000)")
     ap.add_argument("--out", default=str(ROOT / "results" / "kill_resume.json"))
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as d:

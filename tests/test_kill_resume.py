@@ -16,4 +16,4 @@ pytestmark = pytest.mark.xdist_group("train_eval")  # trains: beside the other t
 def test_a_run_killed_three_times_finishes_with_nothing_lost(tmp_path):
     r = kill_and_resume(tmp_path / "run", kills=3, seed=1)
     assert r["survived"] and r["kills"] == 3 and r["inside_a_write"] >= 1
-    assert r["final_steps"] >= 9000 and r["widest_gap"] < 2 * r["rollout"]
+    assert r["final_steps"] >= 5000 and r["widest_gap"] < 2 * r["rollout"]
