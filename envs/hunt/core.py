@@ -420,7 +420,7 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
     lures = P.n_debris > 0
     tip_a, tip_b, tip_m, tip_e = scratch.tip_a, scratch.tip_b, scratch.tip_m, scratch.tip_e
     h = P.control_dt / P.physics_substeps
-    rk4 = P.integrator == CK.RK4
+    method = P.integrator
     work.meta[0] = 0.0
     work.meta[1] = work.meta[2]  # ROSW: the first step the last interval's start found
     water = P.water
@@ -431,11 +431,20 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
     gen.fk(q, body, T)
     for i in range(3):
         tip_a[i] = T[i, 3]
+    steps = 0
     while duration - t > 1e-9 * h:
-        h_try = min(h, duration - t) if rk4 else CK.fit_step(work.meta[1], duration - t)
-        status, taken = CK.advance(q, qd, tau, body, water, True, h_try, work, P.integrator, P.integrator_tol)
+        h_try = min(h, duration - t) if method == CK.RK4 else CK.fit_step(work.meta[1], duration - t)
+        status, taken = CK.advance(q, qd, tau, body, water, True, h_try, work, method, P.integrator_tol)
         if status != CK.OK:
             return status, n, n_taken
+        steps += 1
+        if steps == STALL_STEPS and method != CK.RK4:
+            # the error control is not getting on (steps cut to H_MIN again and again at a non-smooth
+            # moment): v1's converged fixed RK4 steps finish the interval
+            method = CK.RK4
+            h = P.control_dt / RK4_FALLBACK_SUBSTEPS
+        elif steps > CK.MAX_STEPS:
+            return CK.STALLED, n, n_taken
         if t == 0.0:
             work.meta[2] = work.meta[1]  # what the controller makes of this interval's first step
         # the step's tip path: its length through the midpoint, then that many straight pieces
@@ -467,6 +476,10 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
 
 
 PATH_PIECE = 0.002  # m: longest straight piece of the tip path that capture checks
+# ROSW steps in one interval after which v1's fixed RK4 finishes it (a v2 interval takes 2-20 steps; one that
+# took more than this was crawling at H_MIN, 1e-9 s a step), and v1's substeps per control period
+STALL_STEPS = 2000
+RK4_FALLBACK_SUBSTEPS = 40
 
 
 @numba.njit(cache=True)
