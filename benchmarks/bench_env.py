@@ -20,7 +20,7 @@ MuJoCo on the same chain at equal accuracy, in one process. Writes results/perfo
    against v2's physics (ROS34PW2 at v2's tolerance, limits on, water off; its own error against our RK4
    at 0.1 ms printed beside), batched on 2 threads each and one state at a time. Target: ours >= 5x.
 
-Run: `.venv/bin/python benchmarks/bench_env.py` (about 6 minutes on 2 cores).
+Run: `.venv/bin/python benchmarks/bench_env.py` (about 3 minutes on 2 cores).
 """
 
 from __future__ import annotations
