@@ -27,6 +27,10 @@ W_ROWS = gen.W_ROWS  # rows of the water array w: buoyancy, linear drag, quadrat
 BODY = np.dtype([*gen.BODY_FIELDS, ("q_lower", "f8", (N,)), ("q_upper", "f8", (N,))])
 OK, NONFINITE, SINGULAR, STALLED = 0, 1, 2, 3
 MAX_STEPS = 100_000  # integrator steps per call before it reports STALLED (never met in the tests)
+# ROSW steps in one interval after which RK4 finishes it (`carry_on`): a v2 control period takes 2-20 steps;
+# one that took this many was crawling at H_MIN, 1e-9 s a step, at a moment its error estimate cannot resolve
+STALL_STEPS = 2000
+RK4_FALLBACK_STEP = 5e-4  # s: v1's converged RK4 step (0.02 s / 40)
 _PD_RTOL = 1e-12  # a Cholesky pivot below this fraction of its diagonal counts as singular
 
 
@@ -717,6 +721,16 @@ def _cut_dense(work, h, frac) -> bool:
     return _all_finite(q1) and _all_finite(v1)
 
 
+@numba.njit(cache=True)
+def carry_on(steps, method, h):
+    """(method, h, stalled) to go on with after ``steps`` steps of an interval, h RK4's step: ROSW that has
+    taken STALL_STEPS hands the rest of the interval to RK4 steps of RK4_FALLBACK_STEP; past MAX_STEPS of
+    either, the interval has stalled (an error, never a hang)."""
+    if steps == STALL_STEPS and method != RK4:
+        return RK4, RK4_FALLBACK_STEP, False
+    return method, h, steps > MAX_STEPS
+
+
 @numba.njit(cache=True, inline="always")
 def fit_step(h, remaining):
     """The next step toward an interval's end ``remaining`` s away from a proposal of h: the rest when it
@@ -778,14 +792,16 @@ def _integrate_chunk(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, t
         t = 0.0
         steps = 0
         status = OK
-        while dt - t > 1e-9 * h:
-            h_try = min(h, dt - t) if method == RK4 else fit_step(work.meta[1], dt - t)
-            status, taken = advance(q, v, tau, rec, water, limits, h_try, work, method, tol)
+        method_now, h_now = method, h  # this state's (a stalled ROSW interval goes on in RK4)
+        while dt - t > 1e-9 * h_now:
+            h_try = min(h_now, dt - t) if method_now == RK4 else fit_step(work.meta[1], dt - t)
+            status, taken = advance(q, v, tau, rec, water, limits, h_try, work, method_now, tol)
             if status != OK:
                 break
             t += taken
             steps += 1
-            if steps > MAX_STEPS:
+            method_now, h_now, stalled = carry_on(steps, method_now, h_now)
+            if stalled:
                 status = STALLED
                 break
         if status != OK:

@@ -438,12 +438,8 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
         if status != CK.OK:
             return status, n, n_taken
         steps += 1
-        if steps == STALL_STEPS and method != CK.RK4:
-            # the error control is not getting on (steps cut to H_MIN again and again at a non-smooth
-            # moment): v1's converged fixed RK4 steps finish the interval
-            method = CK.RK4
-            h = P.control_dt / RK4_FALLBACK_SUBSTEPS
-        elif steps > CK.MAX_STEPS:
+        method, h, stalled = CK.carry_on(steps, method, h)  # a crawling ROSW interval: RK4 finishes it
+        if stalled:
             return CK.STALLED, n, n_taken
         if t == 0.0:
             work.meta[2] = work.meta[1]  # what the controller makes of this interval's first step
@@ -476,10 +472,6 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
 
 
 PATH_PIECE = 0.002  # m: longest straight piece of the tip path that capture checks
-# ROSW steps in one interval after which v1's fixed RK4 finishes it (a v2 interval takes 2-20 steps; one that
-# took more than this was crawling at H_MIN, 1e-9 s a step), and v1's substeps per control period
-STALL_STEPS = 2000
-RK4_FALLBACK_SUBSTEPS = 40
 
 
 @numba.njit(cache=True)
