@@ -35,15 +35,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-import warnings
 from pathlib import Path
 
-import gymnasium  # noqa: E402, F401  (first: importing it puts its own warning filter in front)
+from pipeline.cli import quiet_older_versions
 
-# an older env version named here is a choice (a v1 model replayed, a v1 result reproduced); gymnasium's
-# out-of-date warning on it would break the one-line errors
-warnings.filterwarnings("ignore", message=r".*is out of date\. You should consider upgrading",
-                        category=DeprecationWarning)
+quiet_older_versions()
 
 
 class _Parser(argparse.ArgumentParser):

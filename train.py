@@ -26,16 +26,12 @@ import argparse
 import contextlib
 import errno
 import sys
-import warnings
 from pathlib import Path
 
-import gymnasium  # noqa: E402, F401  (first: importing it puts its own warning filter in front)
+from pipeline.cli import quiet_older_versions
 
-# an older env version named here is a choice (a v1 model replayed, a v1 result reproduced); gymnasium's
-# out-of-date warning on it would break the one-line errors
 WRITE_FAULTS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM)  # the disk refused a write
-warnings.filterwarnings("ignore", message=r".*is out of date\. You should consider upgrading",
-                        category=DeprecationWarning)
+quiet_older_versions()
 
 
 class _Parser(argparse.ArgumentParser):
