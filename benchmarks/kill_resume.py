@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.training import latest_checkpoint
+
 ROOT = Path(__file__).resolve().parents[1]
 N_ENVS, N_STEPS, EVERY = 4, 32, 128
 ROLLOUT = N_ENVS * N_STEPS
@@ -34,9 +36,6 @@ FLAGS = ["--algo", "ppo", "--env", "AmphibianHuntEasy-v2", "--n-envs", str(N_ENV
 
 
 def _command(run: Path, timesteps: int) -> list[str]:
-    sys.path.insert(0, str(ROOT))
-    from pipeline.training import latest_checkpoint
-
     ckpt = latest_checkpoint(run)
     if ckpt is not None:
         return [sys.executable, "train.py", "--resume", str(ckpt), "--no-progress"]
@@ -105,8 +104,7 @@ def kill_and_resume(run: Path, kills: int, seed: int = 0, timesteps: int | None 
             assert zipfile.is_zipfile(z) and zipfile.ZipFile(z).testzip() is None, f"unreadable {z} after kill {k}"
     last = subprocess.run(_command(run, timesteps), cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert last.returncode == 0, last.stderr[-800:]
-    sys.path.insert(0, str(ROOT))
-    from agents.policy import load_model
+    from agents.policy import load_model  # torch: only once the run is done
 
     model = load_model("ppo", run / "model.zip")
     assert model.num_timesteps >= timesteps, model.num_timesteps

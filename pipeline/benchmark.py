@@ -818,6 +818,12 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
     return written
 
 
+def agreement_half_width(ci_a: list[float], ci_b: list[float]) -> float:
+    """How far apart two means over independent episodes may lie and still agree: 1.96 sqrt(se_a^2 + se_b^2),
+    each standard error read off its 95 % interval (half its width / 1.96)."""
+    return 1.96 * float(np.hypot((ci_a[1] - ci_a[0]) / (2 * 1.96), (ci_b[1] - ci_b[0]) / (2 * 1.96)))
+
+
 def verify_reference_models(results: dict[str, Any], seed: int, episodes: int | None = None) -> list[dict[str, Any]]:
     """Each exported reference model (`export_reference_models`) replayed on other held-out episodes (seeds
     ``seed``, ``seed + 1``, ...; a ConfigError where they overlap the benchmark's): its score there, and
@@ -838,9 +844,7 @@ def verify_reference_models(results: dict[str, Any], seed: int, episodes: int | 
         score, _ = _score(again, row["env"], row.get("world_kwargs"))
         fresh_ci, _ = _score_cis(again, row["env"], row.get("world_kwargs"))
         committed = row["reference_score"]
-        se_old = (row["reference_score_ci95"][1] - row["reference_score_ci95"][0]) / (2 * 1.96)
-        se_new = (fresh_ci[1] - fresh_ci[0]) / (2 * 1.96)
-        half = 1.96 * float(np.hypot(se_old, se_new))
+        half = agreement_half_width(row["reference_score_ci95"], fresh_ci)
         checks.append({"model": row["reference_model"], "env": row["env"], "seed": seed, "episodes": n,
                        "score": score, "score_ci95": fresh_ci, "committed": committed,
                        "committed_ci95": row["reference_score_ci95"],

@@ -22,21 +22,14 @@ from datetime import date
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from envs.hunt.scenarios import LATEST_VERSION, SCENARIOS, TIER_OF, env_id, version_of
 
 from .atomic import write_text_atomic
-from .benchmark import _score, _score_cis
+from .benchmark import _score, _score_cis, agreement_half_width
 from .evaluation import evaluate_agent, parse_agents
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "results" / "benchmark.json"
-
-
-def _agreement(old: float, old_ci: list[float], new: float, new_ci: list[float]) -> tuple[float, bool]:
-    half = 1.96 * float(np.hypot((old_ci[1] - old_ci[0]) / 3.92, (new_ci[1] - new_ci[0]) / 3.92))
-    return half, bool(abs(new - old) <= half)
 
 
 def _replay(agent: str, spec_text: str, old_env: str, episodes: int, seed: int, world: dict[str, Any],
@@ -48,7 +41,8 @@ def _replay(agent: str, spec_text: str, old_env: str, episodes: int, seed: int, 
     row = evaluate_agent(spec, new_env, episodes, seed, world or None)
     new, _ = _score(row, new_env, world)
     new_ci, _ = _score_cis(row, new_env, world)
-    half, agree = _agreement(old, old_ci, new, new_ci)
+    half = agreement_half_width(old_ci, new_ci)
+    agree = bool(abs(new - old) <= half)
     return {"tier": tier, "agent": agent, "spec": spec_text, "episodes": episodes, "eval_seed": seed,
             "world_kwargs": world, "old_env": old_env, "old_version": version_of(old_env), "old_score": old,
             "old_ci95": old_ci, "new_env": new_env, "new_version": LATEST_VERSION, "new_score": new,
