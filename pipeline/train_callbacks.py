@@ -83,6 +83,7 @@ def save_checkpoint(model: BaseAlgorithm, folder: Path, prefix: str = "rl_model"
     (Python-level deferral: blocking the signal in this thread would not do, another thread of the process,
     numba's or torch's, would take it.) Only the main thread handles signals, so only it defers them.
     """
+    _flush_curve(model)
     if threading.current_thread() is not threading.main_thread():
         return _save_checkpoint(model, Path(folder), prefix)
     caught: list[tuple[int, object]] = []
@@ -100,6 +101,15 @@ def save_checkpoint(model: BaseAlgorithm, folder: Path, prefix: str = "rl_model"
         elif handler != signal.SIG_IGN:
             signal.raise_signal(signum)
     return path
+
+
+def _flush_curve(model: BaseAlgorithm) -> None:
+    """The TensorBoard curve on disk up to the checkpoint before the checkpoint is: the writer buffers its
+    events, so a kill after the checkpoint would lose points the resumed run starts after (a gap for good)."""
+    for fmt in getattr(getattr(model, "_logger", None), "output_formats", ()):
+        writer = getattr(fmt, "writer", None)
+        if writer is not None and hasattr(writer, "flush"):
+            writer.flush()
 
 
 def _save_checkpoint(model: BaseAlgorithm, folder: Path, prefix: str) -> Path:
