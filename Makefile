@@ -38,11 +38,11 @@ sweep: $(STAMP)
 	if [ $$status -le 1 ]; then $(PY) evaluate.py --sweep runs/sweeps/$(SWEEP) --out reports/sweep-$(SWEEP); fi; \
 	exit $$status
 
-# `make benchmark`: issue 15's grids, each resumable (stopped, the same command finishes it from its
-# checkpoints; a trial that failed after its retries, exit 1, does not stop the rest, and the target exits 1
-# at the end), then results/, the reference models in models/ and the headline tables (README,
-# docs/benchmark.md) from all of them: days on 2 cores (docs/benchmark.md, "Results across seeds"); the
-# evaluations are cached in runs/eval_cache/
+# `make benchmark`: the benchmark's grids (configs/sweeps/benchmark-*.yaml), each resumable (stopped, the same
+# command finishes it from its checkpoints; a trial that failed after its retries, exit 1, does not stop the
+# rest, and the target exits 1 at the end), then results/, the reference models in models/ and the headline
+# tables (README, docs/benchmark.md) from all of them: days on 2 cores (docs/benchmark.md, "Results across
+# seeds"); the evaluations are cached in runs/eval_cache/
 BENCH_SWEEPS := benchmark-ppo-base benchmark-ppo benchmark-sac benchmark-pixels benchmark-measurements benchmark-robust
 benchmark: $(STAMP)
 	worst=0; for s in $(BENCH_SWEEPS); do $(PY) train.py --sweep configs/sweeps/$$s.yaml; st=$$?; \

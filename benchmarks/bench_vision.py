@@ -1,7 +1,7 @@
 """Perception speed: stereo measurements with exact refraction, and rendered eye images.
 
 Prints, in one run: us per insect measurement for 4096 envs x 8 insects per call (noise, quantization and
-visibility included) and us per env for both 64x64 eye images of 1024 envs, with the issue-3 targets
+visibility included) and us per env for both 64x64 eye images of 1024 envs, with the perception targets
 (0.5 us per insect measurement, 20 us per env) and a no-refraction pinhole run as the reference for what the
 refraction solve costs. Run: `.venv/bin/python benchmarks/bench_vision.py`.
 """

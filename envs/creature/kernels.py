@@ -474,8 +474,8 @@ def _first_exit(q0, v0, q1, v1, h, lo, hi) -> float:
 # 0.0 to compute it afresh; meta[1]: ROSW's proposed next step, s; meta[2]: the env's first step of an
 # interval, s: `envs.hunt.core._hunt_physics`), flow (the water's
 # velocity), D0, W, uq, uv (ROSW: D at the step's start, the factored stage matrix, each stage's increments),
-# stats (stats[0] steps taken, stats[1] forward-dynamics evaluations, stats[2] steps rejected: counters the
-# benchmarks read). Callers read q0, v0 and v_end for the step's dense output.
+# stats (stats[0] steps taken, stats[1] forward-dynamics evaluations, stats[2] steps rejected, stats[3]
+# intervals that `carry_on` handed to RK4: counters the benchmarks and the env's physics record read). Callers read q0, v0 and v_end for the step's dense output.
 Work = namedtuple("Work", ["D", "Minv", "e", "k1", "k2", "k3", "k0", "qa", "va", "q0", "v0", "q1", "v1", "v_end",
                            "a", "au0", "au1", "lock", "first", "meta", "flow", "D0", "W", "uq", "uv", "stats"])
 
@@ -487,7 +487,7 @@ def make_work():
                 np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N), np.empty(N),
                 np.empty(N), np.empty(N), np.zeros(N), np.zeros(N), np.zeros(N, dtype=np.bool_),
                 np.zeros(N, dtype=np.bool_), np.zeros(3), np.zeros(3), np.empty((N, N)), np.empty((N, N)),
-                np.empty((RW_STAGES, N)), np.empty((RW_STAGES, N)), np.zeros(3))
+                np.empty((RW_STAGES, N)), np.empty((RW_STAGES, N)), np.zeros(4))
 
 
 @numba.njit(cache=True)
@@ -722,11 +722,12 @@ def _cut_dense(work, h, frac) -> bool:
 
 
 @numba.njit(cache=True)
-def carry_on(steps, method, h):
+def carry_on(steps, method, h, stats):
     """(method, h, stalled) to go on with after ``steps`` steps of an interval, h RK4's step: ROSW that has
-    taken STALL_STEPS hands the rest of the interval to RK4 steps of RK4_FALLBACK_STEP; past MAX_STEPS of
-    either, the interval has stalled (an error, never a hang)."""
+    taken STALL_STEPS hands the rest of the interval to RK4 steps of RK4_FALLBACK_STEP (counted in
+    stats[3]); past MAX_STEPS of either, the interval has stalled (an error, never a hang)."""
     if steps == STALL_STEPS and method != RK4:
+        stats[3] += 1.0
         return RK4, RK4_FALLBACK_STEP, False
     return method, h, steps > MAX_STEPS
 
@@ -745,8 +746,9 @@ def fit_step(h, remaining):
 def batch_integrate(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, tol, stats):
     """Advance every state (Q[b], QD[b]) in place by dt, TAU[b] and the water's velocity FLOW[b] (B, 3) held;
     body the (1,) `BODY` record array. ``method`` RK4: steps of dt / n_sub; ROSW: error-controlled steps
-    within ``tol`` (m at the tip), the first of dt / n_sub. stats (3,) adds the steps taken, the
-    forward-dynamics evaluations and the steps rejected. Returns (status, batch index).
+    within ``tol`` (m at the tip), the first of dt / n_sub. stats (3,) or (4,) adds the steps taken, the
+    forward-dynamics evaluations, the steps rejected and (4,) the intervals RK4 finished (`carry_on`).
+    Returns (status, batch index).
 
     Joint limits as in `advance` (an event shortens its step; the next steps keep the length); a state that
     starts outside its limits is first clamped into them. Batches of at least `PARALLEL_MIN_STATES` run in
@@ -755,12 +757,12 @@ def batch_integrate(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, to
     B = Q.shape[0]
     n_chunks = 1 if B < PARALLEL_MIN_STATES else min(B, 4 * numba.get_num_threads())
     out = np.zeros((n_chunks, 2), dtype=np.int64)
-    counts = np.zeros((n_chunks, 3))
+    counts = np.zeros((n_chunks, 4))
     if n_chunks == 1:
         _integrate_chunk(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, tol, 0, B, out[0], counts[0])
     else:
         _integrate_parallel(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, tol, out, counts)
-    stats += counts.sum(axis=0)
+    stats += counts.sum(axis=0)[:stats.shape[0]]
     for c in range(n_chunks):
         if out[c, 0] != OK:
             return int(out[c, 0]), int(out[c, 1])
@@ -800,14 +802,14 @@ def _integrate_chunk(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, t
                 break
             t += taken
             steps += 1
-            method_now, h_now, stalled = carry_on(steps, method_now, h_now)
+            method_now, h_now, stalled = carry_on(steps, method_now, h_now, work.stats)
             if stalled:
                 status = STALLED
                 break
         if status != OK:
             out[0], out[1] = status, b
             break
-    for i in range(3):
+    for i in range(4):
         counts[i] += work.stats[i]
 
 

@@ -241,8 +241,9 @@ class CreatureModel:
     ) -> tuple[np.ndarray, np.ndarray]:
         """Advance (q, qd) by ``dt`` seconds with tau held constant: ``method`` "rk4", in ``n_substeps``
         classical RK4 steps (v1); "rosw", in error-controlled ROS34PW2 steps whose error estimate stays within
-        ``tol`` (m at the tip; the first step dt / n_substeps). ``stats`` (3,) float64, if given, adds the steps
-        taken, the forward-dynamics evaluations and the rejected steps.
+        ``tol`` (m at the tip; the first step dt / n_substeps). ``stats`` (3,) or (4,) float64, if given, adds
+        the steps taken, the forward-dynamics evaluations, the rejected steps and (4,) the states whose ROSW
+        steps crawled so long that RK4 steps of 0.5 ms finished their interval (`kernels.carry_on`).
 
         ``water`` adds buoyancy and drag (when the params have them), the drag relative to the water's
         velocity ``flow`` (3,) or (..., 3), m/s, held over dt (a current; None: still water); ``limits``
@@ -260,8 +261,8 @@ class CreatureModel:
             raise ValueError(f"tol must be a number of metres in [1e-12, 1e-2], got {tol!r}")
         if stats is None:
             stats = np.zeros(3)
-        elif not (isinstance(stats, np.ndarray) and stats.shape == (3,) and stats.dtype == np.float64):
-            raise ValueError("stats must be a (3,) float64 array (steps, evaluations, rejected)")
+        elif not (isinstance(stats, np.ndarray) and stats.shape in ((3,), (4,)) and stats.dtype == np.float64):
+            raise ValueError("stats must be a (3,) or (4,) float64 array (steps, evaluations, rejected[, fallbacks])")
         if flow is not None and not (water and self._water):
             raise ValueError("flow needs water=True and a creature with water terms (the drag it acts through)")
         q, qd, tau = _states("q", q), _states("qd", qd), _states("tau", tau)

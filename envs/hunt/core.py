@@ -88,8 +88,10 @@ STATS = STATS_RECORD.names
 # control_dt / physics_substeps), the size the controller found for the last period's first step (the torque
 # jumps there: the muscles' fast modes start anew, so the step that fits a period's start is smaller than the
 # one its end reached), and the episode's
-# counters of integrator steps, forward-dynamics evaluations and rejected steps (benchmarks read them)
-PHYSICS_RECORD = np.dtype([("h_start", "f8"), ("steps", "f8"), ("evaluations", "f8"), ("rejected", "f8")])
+# counters of integrator steps, forward-dynamics evaluations, rejected steps and control intervals whose crawling
+# ROSW steps RK4 finished (`envs.creature.kernels.carry_on`; benchmarks read them)
+PHYSICS_RECORD = np.dtype([("h_start", "f8"), ("steps", "f8"), ("evaluations", "f8"), ("rejected", "f8"),
+                           ("fallbacks", "f8")])
 
 
 @numba.njit(cache=True)
@@ -438,7 +440,7 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
         if status != CK.OK:
             return status, n, n_taken
         steps += 1
-        method, h, stalled = CK.carry_on(steps, method, h)  # a crawling ROSW interval: RK4 finishes it
+        method, h, stalled = CK.carry_on(steps, method, h, work.stats)  # a crawling ROSW interval: RK4 finishes it
         if stalled:
             return CK.STALLED, n, n_taken
         if t == 0.0:
@@ -511,7 +513,7 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     q0 = q.copy()
     work, phys = scratch.work, s.physics
     work.meta[2] = phys.h_start if phys.h_start > 0.0 else P.control_dt / P.physics_substeps
-    for i in range(3):
+    for i in range(4):
         work.stats[i] = 0.0
     e_step = 0.0
     n_caught = 0
@@ -552,6 +554,7 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     phys.steps += work.stats[0]
     phys.evaluations += work.stats[1]
     phys.rejected += work.stats[2]
+    phys.fallbacks += work.stats[3]
     s.tau[:] = tau
     s.energy += e_step
     gen.fk(q, body, T)
