@@ -25,7 +25,8 @@ across seeds: IQM, mean, median and optimality gap with stratified bootstrap int
 ``--benchmark`` writes the benchmark's results (`pipeline.benchmark`): every tier the sweeps trained on, its
 references (the bound, the oracle, the tier's best classical hunter, random) and each configuration's runs
 across seeds, with the probability that a run beats the classical hunter; ``benchmark.json``,
-``benchmark.md`` and ``benchmark_profile.png`` (default out: results/). It keeps a record of every finished
+``benchmark.md`` and the figures (default out: results/), as one set: a kill or a full disk leaves the old
+set or the new one, never a mix (`pipeline.atomic.file_set`). It keeps a record of every finished
 run in ``OUT/runs/<sweep>/`` (`pipeline.run_records`; ``--records DIR`` for another folder) and counts the
 recorded runs whose trial dirs are not here (trained on another machine or in an earlier session): commit
 ``results/runs/`` with the results, or the runs are lost with the machine.
@@ -37,7 +38,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from pipeline.cli import quiet_older_versions
+from pipeline.cli import WRITE_FAULTS, quiet_older_versions
 
 quiet_older_versions()
 
@@ -128,7 +129,7 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
                 lo, hi = c["agreement_interval"]
                 print(f"{c['model']}: {c['score']:.3f} on seeds {c['seed']}+ against {c['committed']:.3f} "
                       f"({'reproduced' if c['reproduced'] else 'NOT reproduced'}: [{lo:.3f}, {hi:.3f}])")
-    write_results(results, out)
+        write_results(results, out)  # again, with the exports and their replays
     for v in results["verdicts"]:
         print(v["verdict"], f"({v['env']})")
     rec = results["records"]
@@ -249,6 +250,12 @@ def main(argv: list[str] | None = None) -> int:
         write_report(rows, specs, out, seed, episodes, videos)
     except ConfigError as exc:
         print(f"evaluate.py: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a full or read-only disk: results are written as one set, so the old set stands
+        if exc.errno not in WRITE_FAULTS:
+            raise
+        print(f"evaluate.py: error: cannot write {exc.filename or 'the results'}: {exc.strerror or exc}; the "
+              "results already there are kept", file=sys.stderr)
         return 2
     print(headline_table(rows))
     print(f"report: {out / 'report.md'}")

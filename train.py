@@ -24,13 +24,11 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import errno
 import sys
 from pathlib import Path
 
-from pipeline.cli import quiet_older_versions
+from pipeline.cli import WRITE_FAULTS, quiet_older_versions
 
-WRITE_FAULTS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM)  # the disk refused a write
 quiet_older_versions()
 
 

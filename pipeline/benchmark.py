@@ -36,7 +36,7 @@ from envs.hunt import HuntConfig
 from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, SCENARIOS, TIER_OF
 
 from . import run_records as rr
-from .atomic import atomic_path, write_text_atomic
+from .atomic import atomic_path, file_set
 from .eval_cache import code_identity, evaluate_cached
 from .evaluation import BEST_CLASSICAL, evaluate_agent, learning_curve, parse_agents
 from .stats import iqm, stratified_bootstrap_ci
@@ -854,13 +854,19 @@ def verify_reference_models(results: dict[str, Any], seed: int, episodes: int | 
     return checks
 
 
+RESULT_FILES = ("benchmark.json", "benchmark.md", "benchmark_profile.png", "robustness.png", "learning_curves.png")
+
+
 def write_results(results: dict[str, Any], out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
+    """The results' files in ``out``, as one set (`pipeline.atomic.file_set`): a kill, a full disk or a second
+    writer leaves the old set or a new one whole, never one file of each (a figure this set has none of, such as
+    robustness.png without --robustness, is removed with the commit)."""
     public = {**results, "runs": [rr.public_run(r) for r in results["runs"]]}
-    write_text_atomic(out / "benchmark.json", json.dumps(public, indent=2))  # whole or the old (two writers too)
-    write_text_atomic(out / "benchmark.md", markdown(results))
-    plot_profile(results, out / "benchmark_profile.png")
-    if results.get("robustness"):
-        plot_robustness(results["robustness"], out / "robustness.png")
-    if results.get("learning_curves"):
-        plot_learning(results["learning_curves"], out / "learning_curves.png")
+    with file_set(out, RESULT_FILES) as fs:
+        fs.write_text("benchmark.json", json.dumps(public, indent=2))
+        fs.write_text("benchmark.md", markdown(results))
+        plot_profile(results, fs.path("benchmark_profile.png"))
+        if results.get("robustness"):
+            plot_robustness(results["robustness"], fs.path("robustness.png"))
+        if results.get("learning_curves"):
+            plot_learning(results["learning_curves"], fs.path("learning_curves.png"))

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import errno
 import warnings
+
+WRITE_FAULTS = (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM)  # the disk refused a write
 
 
 def quiet_older_versions() -> None:

@@ -35,6 +35,7 @@ from envs.hunt.scenarios import (
 )
 
 from . import landing
+from .atomic import recover
 from .evaluation import BEST_CLASSICAL, bound_refusal
 from .sweep_spec import load_sweep
 
@@ -252,6 +253,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="exit 1 where a block differs from results/ (no writing)")
     args = ap.parse_args(argv)
+    recover(RESULTS.parent)  # a killed writer's results: the old set or the new one, not a mix
     old = {path: path.read_text() for path in TARGETS}
     new = dict(old)
     for start, end, block, paths in blocks():

@@ -54,6 +54,15 @@ def test_the_kill_figures_are_kill_resume_json():
     assert f"widest gap {r['widest_gap']} env steps" in doc
 
 
+def test_the_evaluation_kill_figures_are_kill_evaluate_json():
+    r = json.loads((ROOT / "results" / "kill_evaluate.json").read_text())
+    doc = " ".join(_doc("reliability.md").split())
+    assert (f"{r['kills']} kills, {r['killed_before_the_end']} of them before the run's end, "
+            f"{r['left_a_staging_folder']} of them leaving a staging folder; after recover "
+            f"{r['old_set_after_recover']} rounds held the old set and {r['new_set_after_recover']} the new, "
+            f"{r['mixed']} a mix") in doc
+
+
 def test_the_soak_table_is_soak_json():
     cases = json.loads((ROOT / "results" / "soak.json").read_text())["cases"]
     rows = re.findall(r"^\| (\w+) \| (random|bang) \| ([\d,]+) \| ([\d,]+) \| ([\d.]+) MB \| ([\d.]+) % \|", _doc(
