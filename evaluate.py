@@ -103,8 +103,10 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
         if not severities or not all(0.0 <= x <= 1.0 for x in severities):
             raise ConfigError(f"--robustness must be severities in [0, 1], comma-separated, got {args.robustness!r}")
     robustness_episodes = 100 if args.robustness_episodes is None else args.robustness_episodes
-    if robustness_episodes < 1:
-        raise ConfigError(f"--robustness-episodes must be >= 1, got {args.robustness_episodes}")
+    from envs.hunt.vector import MAX_NUM_ENVS
+
+    if not 1 <= robustness_episodes <= MAX_NUM_ENVS:
+        raise ConfigError(f"--robustness-episodes must be in [1, {MAX_NUM_ENVS}], got {args.robustness_episodes}")
     if args.robustness_runs is not None and args.robustness_runs < 1:
         raise ConfigError(f"--robustness-runs must be >= 1, got {args.robustness_runs}")
     from pipeline.eval_cache import DEFAULT_DIR
@@ -194,8 +196,10 @@ def main(argv: list[str] | None = None) -> int:
     from pipeline.hyperparams import check_env_kwargs, parse_env_kwargs
 
     try:
-        if args.episodes is not None and args.episodes < 1:
-            raise ConfigError(f"--episodes must be >= 1, got {args.episodes}")
+        from envs.hunt.vector import MAX_NUM_ENVS
+
+        if args.episodes is not None and not 1 <= args.episodes <= MAX_NUM_ENVS:  # played side by side
+            raise ConfigError(f"--episodes must be in [1, {MAX_NUM_ENVS}], got {args.episodes}")
         if args.seed is not None and not 0 <= args.seed <= 2**32 - 1 - (args.episodes or 200):
             raise ConfigError(f"--seed must be in [0, 2**32 - 1 - episodes], got {args.seed}")
         if args.out is not None and Path(args.out).exists() and not Path(args.out).is_dir():

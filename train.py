@@ -45,6 +45,7 @@ def _fail(message: str) -> int:
 
 # single-run flags and their defaults; None in the parser, so --sweep can tell which were given
 RUN_DEFAULTS = {"algo": "ppo", "env": "AmphibianHunt-v2", "seed": 0}
+MAX_THREADS = 1024  # --threads: more than any machine's cores, and torch's pool size is a C int
 RUN_ONLY = ("algo", "env", "config", "timesteps", "seed", "n_envs", "resume", "force", "checkpoint_every",
             "eval_every", "eval_episodes", "env_kwargs", "threads")
 
@@ -133,8 +134,8 @@ def set_threads(threads: int | None) -> None:
     once); numba keeps one thread per core (the native vector env's chunks of >= 64 envs use them)."""
     import os
 
-    if threads is not None and threads < 1:
-        raise SystemExit(_fail(f"--threads must be >= 1, got {threads}"))
+    if threads is not None and not 1 <= threads <= MAX_THREADS:
+        raise SystemExit(_fail(f"--threads must be in [1, {MAX_THREADS}], got {threads}"))
     n = str(threads or 1)
     os.environ["OMP_NUM_THREADS"] = n
     os.environ["MKL_NUM_THREADS"] = n

@@ -145,6 +145,7 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
     (evaluations) of a shorter run, and ``eval_episodes`` to 32, or timesteps / 2000 (at least 4) for a short
     run: a 20k-step run still leaves checkpoints, two evaluations and a curve, and is not mostly evaluation.
     ``env_kwargs`` ("name=value" strings or a mapping) set the env's modes and are saved with the run."""
+    from envs.hunt.vector import MAX_NUM_ENVS
     from pipeline.hyperparams import (
         TIER_OF,
         ConfigError,
@@ -174,6 +175,8 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
     for key in ("n_envs",) + (("n_timesteps",) if timesteps is None or "n_timesteps" in hyper else ()):
         if not isinstance(hyper.get(key), int) or isinstance(hyper.get(key), bool) or hyper[key] < 1:
             raise ConfigError(f"{key} must be a positive integer, got {hyper.get(key)!r}")
+    if hyper["n_envs"] > MAX_NUM_ENVS:
+        raise ConfigError(f"n_envs must be at most {MAX_NUM_ENVS} (one vector env's), got {hyper['n_envs']}")
     check_hyperparams(algo, hyper)
     timesteps = timesteps if timesteps is not None else hyper["n_timesteps"]
     if timesteps < 1:
@@ -186,6 +189,8 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
                         ("eval_episodes", eval_episodes)):
         if not isinstance(value, int) or value < 1:
             raise ConfigError(f"{name} must be a positive integer, got {value!r}")
+    if eval_episodes > MAX_NUM_ENVS:  # the periodic evaluation plays them side by side
+        raise ConfigError(f"eval_episodes must be at most {MAX_NUM_ENVS}, got {eval_episodes}")
     cfg = {"algo": algo, "env": env, "seed": seed, "timesteps": timesteps, "config_file": str(config_path),
            "hyperparams": hyper, "checkpoint_every": checkpoint_every, "eval_every": eval_every,
            "eval_episodes": eval_episodes}

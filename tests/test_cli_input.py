@@ -55,7 +55,7 @@ TRAIN_CASES = [
     (["-p", "policy_kwargs={net_arch: [-5]}"], "net_arch must be a list of positive layer widths"),
     (["-p", "policy_kwargs=big"], "policy_kwargs must be a mapping"),
     (["--seed", "-1"], "--seed must be an integer"),
-    (["--threads", "0"], "--threads must be >= 1"),
+    (["--threads", "0"], "--threads must be in [1, 1024]"),
     (["--env-kwargs", "obs_mode=sonar"], "obs_mode"),
     (["--env-kwargs", "bogus=1"], "bogus"),
     (["--env-kwargs", "novalue"], "--env-kwargs expects name=value"),

@@ -21,6 +21,9 @@ from .batch import HuntBatch
 from .config import HuntConfig
 from .layout import N_DOF
 
+# the most envs one vector env holds: 16x the 4096 the kernels are measured at, a few GB of state records
+# (the pixels mode's 64x64 eye images, 32 KB an env, are the largest); past it, a named error, not a MemoryError
+MAX_NUM_ENVS = 65536
 
 class HuntingVectorEnv(VectorEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50, "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -28,8 +31,8 @@ class HuntingVectorEnv(VectorEnv):
     def __init__(self, num_envs: int = 1, scenario: str = "standard", max_episode_steps: int | None = None,
                  render_mode: str | None = None, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
                  **kwargs: Any) -> None:
-        if not (isinstance(num_envs, int) and num_envs >= 1):
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if not (isinstance(num_envs, int) and 1 <= num_envs <= MAX_NUM_ENVS):
+            raise ValueError(f"num_envs must be an integer in [1, {MAX_NUM_ENVS}], got {num_envs!r}")
         if max_episode_steps is not None and not (isinstance(max_episode_steps, int) and max_episode_steps >= 1):
             raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
         if render_mode not in (None, "rgb_array"):
