@@ -120,12 +120,12 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
     written = write_run_records(results, records)  # first: nothing after this can lose a finished run
     write_results(results, out)  # before the export: an export that fails loses none of the evaluations
     if args.export_models is not None:
-        from pipeline.benchmark import export_reference_models
+        from pipeline.reference_models import export_reference_models
 
         for path in export_reference_models(results, Path(args.export_models), args.export_min_seeds or 1):
             print(f"reference model: {path}")
         if args.verify_seed is not None:
-            from pipeline.benchmark import verify_reference_models
+            from pipeline.reference_models import verify_reference_models
 
             for c in verify_reference_models(results, args.verify_seed):
                 lo, hi = c["agreement_interval"]

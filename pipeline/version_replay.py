@@ -25,8 +25,9 @@ from typing import Any
 from envs.hunt.scenarios import LATEST_VERSION, SCENARIOS, TIER_OF, env_id, version_of
 
 from .atomic import write_text_atomic
-from .benchmark import _score, _score_cis, agreement_half_width
 from .evaluation import evaluate_agent, parse_agents
+from .reference_models import agreement_half_width
+from .scoring import score_cis, tier_score
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "results" / "benchmark.json"
@@ -39,8 +40,8 @@ def _replay(agent: str, spec_text: str, old_env: str, episodes: int, seed: int, 
     (spec,) = parse_agents(spec_text)
     t = time.perf_counter()
     row = evaluate_agent(spec, new_env, episodes, seed, world or None)
-    new, _ = _score(row, new_env, world)
-    new_ci, _ = _score_cis(row, new_env, world)
+    new, _ = tier_score(row, new_env, world)
+    new_ci, _ = score_cis(row, new_env, world)
     half = agreement_half_width(old_ci, new_ci)
     agree = bool(abs(new - old) <= half)
     return {"tier": tier, "agent": agent, "spec": spec_text, "episodes": episodes, "eval_seed": seed,

@@ -6,8 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.benchmark import curve_legend, markdown, plot_robustness, robustness, write_results
+from pipeline.benchmark import write_results
+from pipeline.benchmark_plots import curve_legend, plot_robustness
+from pipeline.benchmark_report import markdown
 from pipeline.evaluation import evaluate_agent, parse_agents
+from pipeline.robustness import robustness
 
 MODEL = "models/ppo-standard.zip"  # trained on AmphibianHunt-v1, the erratic tier's base
 
@@ -84,7 +87,7 @@ def test_an_export_replaces_a_model_whole_and_refuses_two_rows_of_one_name(tmp_p
     import pytest
 
     from agents.errors import ConfigError
-    from pipeline.benchmark import export_reference_models
+    from pipeline.reference_models import export_reference_models
 
     models = tmp_path / "models"
     models.mkdir()
@@ -113,7 +116,7 @@ def test_an_export_replaces_a_model_whole_and_refuses_two_rows_of_one_name(tmp_p
 def test_an_exported_config_names_its_hyperparameter_file_relative_to_the_repository(tmp_path):
     import yaml
 
-    from pipeline.benchmark import REPO_ROOT, export_reference_models
+    from pipeline.reference_models import REPO_ROOT, export_reference_models
 
     run = _fake_run(tmp_path, "a")
     cfg = {"algo": "ppo", "config_file": str(REPO_ROOT / "configs" / "ppo.yaml"), "hyperparams": {"n_envs": 32}}
@@ -198,7 +201,7 @@ def test_the_benchmark_grids_cover_every_tier_with_the_issues_seed_counts():
 
 
 def test_the_report_names_the_robustness_flags_that_made_it():
-    from pipeline.benchmark import _robustness_flags
+    from pipeline.benchmark_report import _robustness_flags
 
     assert _robustness_flags({"robustness": []}) == ""
     curves = [{"severities": [0.0, 0.5, 1.0]}]
@@ -213,7 +216,7 @@ def test_a_runs_wall_clock_counts_its_attempts_since_its_last_start_from_scratch
     model nothing and is not its training time."""
     import json
 
-    from pipeline.benchmark import wall_clock_s
+    from pipeline.result_rows import wall_clock_s
 
     events = [("start", 0, None), ("interrupted", 100, None), ("start", 200, None), ("interrupted", 300, None),
               ("start", 400, "checkpoints/rl_model_512_steps.zip"), ("done", 450, None)]

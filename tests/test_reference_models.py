@@ -47,7 +47,7 @@ def test_each_algorithm_has_its_median_seed_model_on_every_tier_of_the_committed
     committed interval."""
     import json
 
-    from pipeline.benchmark import median_run, row_runs
+    from pipeline.reference_models import median_run, row_runs
 
     results = json.loads((MODELS.parent / "results" / "benchmark.json").read_text())
     checks = {c["model"]: c for c in results["reference_checks"]}

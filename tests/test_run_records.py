@@ -14,8 +14,11 @@ import yaml
 
 from agents.errors import ConfigError
 from pipeline import run_records as rr
-from pipeline.benchmark import build_results, export_reference_models, markdown, robustness
+from pipeline.benchmark import build_results
+from pipeline.benchmark_report import markdown
 from pipeline.eval_cache import code_identity
+from pipeline.reference_models import export_reference_models
+from pipeline.robustness import robustness
 from pipeline.sweep_spec import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -240,7 +243,7 @@ def test_a_record_of_no_trial_of_the_sweep_and_runs_of_other_episodes_are_refuse
 
 
 def test_an_earlier_export_stands_only_for_its_own_run():
-    from pipeline.benchmark import _export_origin, _run_origin
+    from pipeline.reference_models import _export_origin, _run_origin
 
     origin = _export_origin(ROOT / "models" / "ppo-hard.zip")
     run = {"env": "AmphibianHuntHard-v1", "seed": 2, "sweep": "benchmark-ppo", "configuration": "ppo"}

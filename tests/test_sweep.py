@@ -526,7 +526,8 @@ def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_
 
 
 def test_probability_of_improvement_and_the_performance_profile_count_runs():
-    from pipeline.benchmark import performance_profile, probability_of_improvement
+    from pipeline.benchmark_plots import performance_profile
+    from pipeline.scoring import probability_of_improvement
 
     p, lo, hi = probability_of_improvement(np.array([0.5, 0.7, 0.9, 0.7]), 0.7)
     assert p == pytest.approx((0 + 0.5 + 1 + 0.5) / 4) and lo <= p <= hi
