@@ -51,7 +51,7 @@ class _Parser(argparse.ArgumentParser):
 
 def _env_ids(text: str | None) -> list[str] | None:
     from agents.errors import ConfigError
-    from pipeline.evaluation import ENV_IDS
+    from pipeline.agent_specs import ENV_IDS
 
     if text is None:
         return None
@@ -63,7 +63,7 @@ def _env_ids(text: str | None) -> list[str] | None:
 
 
 def evaluate_sweep_cli(args: argparse.Namespace) -> int:
-    from pipeline.evaluation import parse_agents
+    from pipeline.agent_specs import parse_agents
     from pipeline.sweep_report import evaluate_sweep, write_sweep_report
 
     sweep_dir = Path(args.sweep)
@@ -192,8 +192,10 @@ def main(argv: list[str] | None = None) -> int:
                          "lands inside its committed row's interval")
     args = ap.parse_args(argv)
     from agents.errors import ConfigError
-    from pipeline.evaluation import evaluate_agent, headline_table, parse_agents, write_report, write_video
+    from pipeline.agent_specs import parse_agents
+    from pipeline.evaluation import evaluate_agent
     from pipeline.hyperparams import check_env_kwargs, parse_env_kwargs
+    from pipeline.report import headline_table, write_report, write_video
 
     try:
         from envs.hunt.vector import MAX_NUM_ENVS

@@ -10,7 +10,7 @@ forage tier's prey kinds; equal to the capture figures where every insect is wor
 
 Run: .venv/bin/python benchmarks/ladder.py [--episodes 100] [--seed 10000] [--tiers erratic]
 [--severities 0,0.5,1] [--agents servo,oracle,random] (``classical``: each tier's strongest classical hunter,
-`pipeline.evaluation.BEST_CLASSICAL`)
+`pipeline.agent_specs.BEST_CLASSICAL`)
 """
 
 from __future__ import annotations
@@ -20,7 +20,8 @@ import time
 
 import envs  # noqa: F401  (registers the ids)
 from envs.hunt.scenarios import LADDER, SCENARIOS, TIER_OF
-from pipeline.evaluation import BEST_CLASSICAL, evaluate_agent, parse_agents
+from pipeline.agent_specs import BEST_CLASSICAL, parse_agents
+from pipeline.evaluation import evaluate_agent
 
 
 def play(agent_name: str, env_id: str, severity: float, episodes: int, seed: int, **overrides) -> dict:

@@ -23,7 +23,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from pipeline.evaluation import AgentSpec, evaluate_agent  # noqa: E402
+from pipeline.agent_specs import AgentSpec
+from pipeline.evaluation import evaluate_agent  # noqa: E402
 from pipeline.train_callbacks import checkpoint_paths  # noqa: E402
 from pipeline.training import read_events  # noqa: E402
 

@@ -4,7 +4,7 @@
 sweep file's evaluation: 200 episodes from seed 10000 for configs/sweeps/benchmark-*.yaml) for
 
 * the references: the reachability bound (`envs.world.ceiling`), the privileged `OracleAgent`, the tier's
-  best classical hunter (`pipeline.evaluation.BEST_CLASSICAL`, chosen on training seeds) and random;
+  best classical hunter (`pipeline.agent_specs.BEST_CLASSICAL`, chosen on training seeds) and random;
 * every finished trial's final model (one row per configuration and tier, pooling its training seeds).
 
 A tier's **score** is the capture rate, or the value rate where its insects' values differ (the forage tier);

@@ -7,9 +7,9 @@ under a key of all of that:
 
 * the agent: its kind, name and options; a model by the sha256 of its files (the zip, its VecNormalize
   statistics and its run config: `agents.policy.PolicyAgent.load` reads these three);
-* the code: the sha256 of every source file of ``envs/`` and ``agents/``, of the evaluation and its
-  statistics (``pipeline/evaluation.py``, ``pipeline/stats.py``) and of the agents' gain files
-  (``configs/servo.yaml``, ``configs/oracle.yaml``), and the versions of numpy, numba, torch,
+* the code: the sha256 of every source file of ``envs/`` and ``agents/``, of the evaluation, its agents,
+  its bounds and its statistics (``pipeline/evaluation.py``, ``agent_specs.py``, ``bounds.py``, ``stats.py``)
+  and of the agents' gain files (``configs/servo.yaml``, ``configs/oracle.yaml``), and the versions of numpy, numba, torch,
   stable-baselines3 and gymnasium, and `ROW_VERSION` (the row's fields). Any edit there evaluates anew:
   the cache saves the work between regenerations of unchanged code (as a grid fills), never at the price of
   a stale row;
@@ -31,8 +31,9 @@ from typing import Any
 from agents.policy import PolicyAgent
 from envs.hunt.scenarios import DEFAULT_SEVERITY, LADDER, TIER_OF
 
+from .agent_specs import AgentSpec
 from .atomic import write_text_atomic
-from .evaluation import AgentSpec, evaluate_agent
+from .evaluation import evaluate_agent
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_DIR = ROOT / "runs" / "eval_cache"
@@ -43,7 +44,8 @@ PACKAGES = ("numpy", "numba", "torch", "stable_baselines3", "gymnasium")
 def code_sources() -> list[Path]:
     """Every file whose content an evaluation's row depends on (module doc)."""
     return [*sorted((ROOT / "envs").rglob("*.py")), *sorted((ROOT / "agents").glob("*.py")),
-            ROOT / "pipeline" / "evaluation.py", ROOT / "pipeline" / "stats.py",
+            ROOT / "pipeline" / "evaluation.py", ROOT / "pipeline" / "agent_specs.py", ROOT / "pipeline" / "bounds.py",
+            ROOT / "pipeline" / "stats.py",
             ROOT / "configs" / "servo.yaml", ROOT / "configs" / "oracle.yaml"]
 
 

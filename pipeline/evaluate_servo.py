@@ -13,7 +13,8 @@ import sys
 
 from envs.hunt import SCENARIOS
 
-from .evaluation import AgentSpec, evaluate_agent
+from .agent_specs import AgentSpec
+from .evaluation import evaluate_agent
 
 
 def main(argv: list[str] | None = None) -> int:

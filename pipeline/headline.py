@@ -35,8 +35,9 @@ from envs.hunt.scenarios import (
 )
 
 from . import landing
+from .agent_specs import BEST_CLASSICAL
 from .atomic import recover
-from .evaluation import BEST_CLASSICAL, bound_refusal
+from .bounds import bound_refusal
 from .sweep_spec import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]

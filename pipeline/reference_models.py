@@ -13,7 +13,8 @@ from agents.errors import ConfigError
 from envs.hunt.scenarios import DEFAULT_SEVERITY, TIER_OF
 
 from . import run_records as rr
-from .evaluation import evaluate_agent, parse_agents
+from .agent_specs import parse_agents
+from .evaluation import evaluate_agent
 from .robustness import has_model
 from .scoring import score_cis, tier_score
 

@@ -14,8 +14,9 @@ from agents.policy import model_config
 from envs.hunt.scenarios import TIER_OF
 
 from . import run_records as rr
+from .agent_specs import BEST_CLASSICAL, parse_agents
 from .eval_cache import evaluate_cached
-from .evaluation import BEST_CLASSICAL, learning_curve, parse_agents
+from .report import learning_curve
 from .scoring import (
     has_values,
     iqm_ci,

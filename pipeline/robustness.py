@@ -14,8 +14,8 @@ from envs.hunt import HuntConfig
 from envs.hunt.scenarios import LADDER, SCENARIOS
 
 from . import run_records as rr
+from .agent_specs import BEST_CLASSICAL, parse_agents
 from .eval_cache import evaluate_cached
-from .evaluation import BEST_CLASSICAL, parse_agents
 from .scoring import iqm_ci, tier_score
 
 

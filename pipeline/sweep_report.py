@@ -17,7 +17,8 @@ import numpy as np
 
 from agents.errors import ConfigError
 
-from .evaluation import AgentSpec, evaluate_agent
+from .agent_specs import AgentSpec
+from .evaluation import evaluate_agent
 from .stats import aggregate
 from .sweep import FAILED_OUTCOMES, RESULTS, trial_error, trial_status
 

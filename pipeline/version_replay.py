@@ -24,8 +24,9 @@ from typing import Any
 
 from envs.hunt.scenarios import LATEST_VERSION, SCENARIOS, TIER_OF, env_id, version_of
 
+from .agent_specs import parse_agents
 from .atomic import write_text_atomic
-from .evaluation import evaluate_agent, parse_agents
+from .evaluation import evaluate_agent
 from .reference_models import agreement_half_width
 from .scoring import score_cis, tier_score
 

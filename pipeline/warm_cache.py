@@ -26,7 +26,8 @@ def warm(part: str = "main") -> float:
     """Run a few steps through each kernel family of ``part``: the env in its observation modes and (main) the
     servo with both trackers, the oracle and the reachability bound. Returns the seconds it took."""
     import envs  # noqa: F401  (registers the ids)
-    from pipeline.evaluation import evaluate_agent, parse_agents
+    from pipeline.agent_specs import parse_agents
+    from pipeline.evaluation import evaluate_agent
 
     start = time.perf_counter()
     for mode in PARTS[part]:

@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from pipeline.agent_specs import parse_agents
 from pipeline.benchmark import write_results
 from pipeline.benchmark_plots import curve_legend, plot_robustness
 from pipeline.benchmark_report import markdown
-from pipeline.evaluation import evaluate_agent, parse_agents
+from pipeline.evaluation import evaluate_agent
 from pipeline.robustness import robustness
 
 MODEL = "models/ppo-standard.zip"  # trained on AmphibianHunt-v1, the erratic tier's base

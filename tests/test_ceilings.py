@@ -15,7 +15,7 @@ from envs.hunt.config import HuntConfig
 from envs.hunt.introspect import hunt_batch
 from envs.world import head_position
 from envs.world.ceiling import ReachModel, reachability_counts
-from pipeline.evaluation import episode_bounds
+from pipeline.bounds import episode_bounds
 from pipeline.stats import normalized_capture_rate, normalized_capture_rate_ci
 
 IDS = {"easy": "AmphibianHuntEasy-v1", "standard": "AmphibianHunt-v1", "hard": "AmphibianHuntHard-v1"}

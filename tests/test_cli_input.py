@@ -168,7 +168,9 @@ def test_evaluation_shows_progress_and_a_gif_covers_the_whole_episode(tmp_path, 
     from PIL import Image
 
     from agents import VisualServoAgent
-    from pipeline.evaluation import AgentSpec, evaluate_agent, write_video
+    from pipeline.agent_specs import AgentSpec
+    from pipeline.evaluation import evaluate_agent
+    from pipeline.report import write_video
 
     evaluate_agent(AgentSpec("servo", "servo"), "AmphibianHuntEasy-v1", 3, 0, progress=True)
     assert "servo on AmphibianHuntEasy-v1" in capsys.readouterr().err  # the bar names the agent and env

@@ -164,7 +164,7 @@ def test_no_agent_catches_more_than_the_still_water_bound_in_the_current():
 
     from agents import OracleAgent
     from envs.hunt import HuntingVectorEnv
-    from pipeline.evaluation import episode_bounds
+    from pipeline.bounds import episode_bounds
 
     env = HuntingVectorEnv(12, scenario="current", max_episode_steps=1500)
     agent = OracleAgent.from_env(env)

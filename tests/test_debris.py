@@ -11,7 +11,8 @@ from envs.hunt import HuntConfig
 from envs.hunt.vector import HuntingVectorEnv
 from envs.world import WorldParams
 from envs.world.debris import debris_slots
-from pipeline.evaluation import episode_bounds, parse_agents
+from pipeline.agent_specs import parse_agents
+from pipeline.bounds import episode_bounds
 
 ID = "AmphibianHuntDebris-v1"
 

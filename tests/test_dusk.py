@@ -12,7 +12,7 @@ from agents.servo import sweep_waypoints
 from envs.hunt.scenarios import SCENARIOS, tier_params
 from envs.world import EyeParams, InsectState, WorldParams, head_position, measure, project, render_eyes
 from envs.world.optics import eye_positions
-from pipeline.evaluation import parse_agents
+from pipeline.agent_specs import parse_agents
 
 
 def test_the_sight_range_is_where_an_insects_image_shrinks_to_detect_px():

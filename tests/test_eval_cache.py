@@ -5,7 +5,7 @@ import json
 import pytest
 
 import pipeline.eval_cache as ec
-from pipeline.evaluation import AgentSpec, parse_agents
+from pipeline.agent_specs import AgentSpec, parse_agents
 
 
 def test_a_cached_row_is_the_evaluation_and_any_change_of_what_is_played_misses(tmp_path, monkeypatch):

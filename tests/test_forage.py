@@ -17,7 +17,9 @@ from envs.hunt.scenarios import tier_params
 from envs.world import WorldParams
 from envs.world.ceiling import ReachModel, reachability_counts, reachability_values
 from envs.world.prey import spawn_prey
-from pipeline.evaluation import evaluate_agent, headline_table, parse_agents
+from pipeline.agent_specs import parse_agents
+from pipeline.evaluation import evaluate_agent
+from pipeline.report import headline_table
 
 
 def test_without_prey_kinds_every_insect_is_worth_one_and_nothing_is_drawn():

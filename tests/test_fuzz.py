@@ -178,7 +178,7 @@ def test_fuzzed_env_kwargs_flags_are_a_config_error_or_kwargs(pairs, env_id):
 def test_fuzzed_agents_flags_are_a_config_error_or_agents(text):
     """`evaluate.py --agents` strings: a one-line ConfigError, or agent specs with unique names."""
     from agents.errors import ConfigError
-    from pipeline.evaluation import parse_agents
+    from pipeline.agent_specs import parse_agents
 
     try:
         specs = parse_agents(text)

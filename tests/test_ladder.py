@@ -284,7 +284,7 @@ def test_a_slow_or_far_tip_alarms_nobody_and_the_flight_is_the_erratic_tiers():
 def test_evasive_insects_escape_in_the_env_and_the_bound_is_refused():
     from agents import VisualServoAgent
     from envs.world.ceiling import ReachModel
-    from pipeline.evaluation import has_bound
+    from pipeline.bounds import has_bound
 
     env = gym.make("AmphibianHuntEvasive-v1")
     agent = VisualServoAgent.from_env(env)
@@ -307,7 +307,9 @@ def test_evasive_insects_escape_in_the_env_and_the_bound_is_refused():
 def test_a_world_outside_the_bounds_model_is_evaluated_without_a_bound():
     """Insects faster than the body (an exploration override): the bound's model refuses the world, so a row
     has its capture rate and no bound, instead of a ValueError from inside the bound."""
-    from pipeline.evaluation import bound_refusal, evaluate_agent, parse_agents
+    from pipeline.agent_specs import parse_agents
+    from pipeline.bounds import bound_refusal
+    from pipeline.evaluation import evaluate_agent
 
     fast = {"speed": [0.0, 3.0]}
     vec = gym.make_vec("AmphibianHunt-v1", num_envs=2, vectorization_mode="vector_entry_point", **fast)
@@ -328,7 +330,7 @@ def test_only_the_bounds_own_refusal_means_no_bound(monkeypatch):
     """A ValueError that is not the bound's refusal (a bug, bad numbers) propagates: it never becomes a row
     without a bound."""
     from envs.world import ceiling
-    from pipeline.evaluation import bound_refusal
+    from pipeline.bounds import bound_refusal
 
     vec = gym.make_vec("AmphibianHunt-v1", num_envs=2, vectorization_mode="vector_entry_point")
 

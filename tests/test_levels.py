@@ -92,7 +92,7 @@ def test_training_takes_the_levels_and_an_evaluation_leaves_them_out(tmp_path):
         "severity_levels": [0, 0.5, 1]}
     with pytest.raises(ConfigError, match="--env-kwargs: severity_levels applies to the ladder tiers only"):
         check_env_kwargs({"severity_levels": [0, 1]}, "AmphibianHuntHard-v1")
-    from pipeline.evaluation import parse_agents
+    from pipeline.agent_specs import parse_agents
 
     model = tmp_path / "ppo-leaves.zip"
     shutil.copyfile("models/ppo-hard.zip", model)

@@ -21,7 +21,7 @@ from envs.hunt import HuntingEnv, HuntingVectorEnv
 from envs.hunt.introspect import true_states
 from envs.hunt.layout import N_DOF
 from envs.world.ceiling import ReachModel
-from pipeline.evaluation import episode_bounds
+from pipeline.bounds import episode_bounds
 
 HARD = "AmphibianHuntHard-v1"
 

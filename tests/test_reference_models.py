@@ -10,7 +10,8 @@ from agents.policy import PolicyAgent
 from envs.hunt.layout import N_DOF, obs_size
 from envs.hunt.scenarios import SCENARIOS
 from envs.world import WorldParams
-from pipeline.evaluation import AgentSpec, evaluate_agent
+from pipeline.agent_specs import AgentSpec
+from pipeline.evaluation import evaluate_agent
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 # trained on v1: PPO's median-seed run of every tier and SAC's of its grid's four (the benchmark's grids), and SAC's

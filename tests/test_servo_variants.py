@@ -16,7 +16,7 @@ from agents.errors import ConfigError
 from agents.servo import APPROACH, TARGET_ORDERS, TRACKERS
 from agents.tracking import IMMTracker, InsectTracker
 from envs.world import head_position
-from pipeline.evaluation import parse_agents
+from pipeline.agent_specs import parse_agents
 
 HARD = "AmphibianHuntHard-v1"
 # the actions of the default servo on 24 hard envs, seed 123, 400 steps, before the variants existed
@@ -192,7 +192,7 @@ def test_the_predicting_servo_sees_where_its_head_was_and_acts_like_the_servo_wi
 
 def test_every_tier_names_a_classical_reference_that_parses_and_is_never_the_oracle():
     from envs.hunt.scenarios import SCENARIOS
-    from pipeline.evaluation import BEST_CLASSICAL
+    from pipeline.agent_specs import BEST_CLASSICAL
 
     assert set(BEST_CLASSICAL) == set(SCENARIOS)
     for tier, name in BEST_CLASSICAL.items():

@@ -101,7 +101,8 @@ def test_sweep_results_reach_the_report_across_seeds(killed_sweep, tmp_path):
     assert sorted(runs) == [0, 1] and sorted(group["scores"]) == sorted(round(r["capture_rate"], 4)
                                                                          for r in runs.values())
     # a run's score is the same evaluation evaluate.py gives its model alone
-    from pipeline.evaluation import AgentSpec, evaluate_agent
+    from pipeline.agent_specs import AgentSpec
+    from pipeline.evaluation import evaluate_agent
 
     model = killed_sweep["out"] / "trials" / KILLED / "model.zip"
     alone = evaluate_agent(AgentSpec("ppo", "ppo", model), "AmphibianHuntEasy-v1", 3, 10000)
@@ -142,7 +143,7 @@ def test_a_trial_that_keeps_failing_is_retried_and_reported(tmp_path):
     assert row["retries"] == 1
     assert results["failed"] == ["broken-AmphibianHuntEasy-v1-s0"]
     # its report (evaluate.py --sweep's two calls, here in-process: the CLI is tested on the module's sweep)
-    from pipeline.evaluation import parse_agents
+    from pipeline.agent_specs import parse_agents
     from pipeline.sweep_report import evaluate_sweep, write_sweep_report
 
     write_sweep_report(evaluate_sweep(tmp_path / "o", references=parse_agents("servo")), tmp_path / "r")
@@ -454,7 +455,8 @@ def test_the_benchmark_results_pool_a_sweeps_runs_against_the_references(killed_
     assert ppo["seeds"] == [0, 1] and ppo["env"] == "AmphibianHuntEasy-v1" and ppo["severity"] is None
     assert ppo["env_steps"] >= 12000 and ppo["wall_clock_s"] > 0
     # each seed's score is evaluate.py's row for its model on the same episodes
-    from pipeline.evaluation import AgentSpec, evaluate_agent, parse_agents
+    from pipeline.agent_specs import AgentSpec, parse_agents
+    from pipeline.evaluation import evaluate_agent
 
     for seed, score in zip(ppo["seeds"], ppo["per_seed_capture_rate"], strict=True):
         model = killed_sweep["out"] / "trials" / f"ppo-AmphibianHuntEasy-v1-s{seed}" / "model.zip"

@@ -176,7 +176,8 @@ def test_evaluate_writes_the_report_and_is_deterministic(ppo_run, tmp_path):
     assert out.returncode == 0, out.stderr
     a = json.loads((tmp_path / "a" / "report.json").read_text())
     # deterministic: the same evaluation again, here in the test's process, gives the report's rows exactly
-    from pipeline.evaluation import evaluate_agent, parse_agents
+    from pipeline.agent_specs import parse_agents
+    from pipeline.evaluation import evaluate_agent
 
     again = [evaluate_agent(s, "AmphibianHuntEasy-v1", 6, 10000) for s in parse_agents(agents)]
     assert a["results"] == json.loads(json.dumps(again))
@@ -324,7 +325,8 @@ def test_a_model_trained_on_the_eye_images_evaluates(tmp_path):
               "--episodes", "2", "--seed", "10000", "--out", str(tmp_path / "r"))
     assert out.returncode == 0, out.stderr
     (row,) = json.loads((tmp_path / "r" / "report.json").read_text())["results"]
-    from pipeline.evaluation import evaluate_agent, parse_agents
+    from pipeline.agent_specs import parse_agents
+    from pipeline.evaluation import evaluate_agent
 
     (spec,) = parse_agents(agents)
     again = evaluate_agent(spec, "AmphibianHuntEasy-v1", 2, 10000, {"obs_mode": "pixels"})
