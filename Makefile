@@ -43,7 +43,8 @@ sweep: $(STAMP)
 # rest, and the target exits 1 at the end), then results/, the reference models in models/ and the headline
 # tables (README, docs/benchmark.md) from all of them: days on 2 cores (docs/benchmark.md, "Results across
 # seeds"); the evaluations are cached in runs/eval_cache/
-BENCH_SWEEPS := benchmark-ppo-base benchmark-ppo benchmark-sac benchmark-pixels benchmark-measurements benchmark-robust
+BENCH_SWEEPS := benchmark-ppo-base benchmark-ppo benchmark-sac benchmark-pixels benchmark-measurements benchmark-robust \
+	benchmark-ppo-base-v2 benchmark-ppo-v2
 benchmark: $(STAMP)
 	worst=0; for s in $(BENCH_SWEEPS); do $(PY) train.py --sweep configs/sweeps/$$s.yaml; st=$$?; \
 		[ $$st -le 1 ] || exit $$st; [ $$st -eq 0 ] || worst=$$st; done; \

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from agents.errors import ConfigError
-from envs.hunt.scenarios import DEFAULT_SEVERITY, TIER_OF
+from envs.hunt.scenarios import DEFAULT_SEVERITY, TIER_OF, version_of
 
 from . import run_records as rr
 from .agent_specs import parse_agents
@@ -85,7 +85,7 @@ def _copy_model(src: Path, models_dir: Path, name: str) -> None:
 
 def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds: int = 1) -> list[Path]:
     """Copy each learned row's median-seed run into ``models_dir`` as ``<configuration>-<tier>.zip`` (its
-    label's, with ``-severity<s>`` off a ladder tier's default) with its VecNormalize statistics, config and
+    label's, with ``-severity<s>`` off a ladder tier's default, and ``-v<N>`` on an env version after v1) with its VecNormalize statistics, config and
     TensorBoard logs beside it (`evaluate.py` finds them from the zip's path, as for the committed models),
     and note it in the row (reference_model, reference_seed). A model of the same name there is replaced
     whole (zip, statistics, config, logs: nothing of the old one stays beside the new); two rows that would
@@ -107,6 +107,8 @@ def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds
         name = f"{row['agent'].replace('/', '-')}-{TIER_OF[row['env']]}"
         if row["severity"] is not None and row["severity"] != DEFAULT_SEVERITY:
             name += f"-severity{row['severity']:g}"
+        if version_of(row["env"]) > 1:  # v1's exports keep their names; a later version's carry it
+            name += f"-v{version_of(row['env'])}"
         dst = models_dir / f"{name}.zip"
         if dst in written:
             raise ConfigError(f"--export-models: two rows would both be {dst} (rename a configuration)")

@@ -80,7 +80,7 @@ def _fake_run(tmp_path, name, stats=True):
 
 def _results(runs):
     rows = [{"kind": "learned", "agent": r["configuration"], "configuration": r["configuration"], "sweep": r["sweep"],
-             "env": "AmphibianHuntEasy-v1", "severity": None, "world_kwargs": {}, "seeds": [r["seed"]]} for r in runs]
+             "env": r["env"], "severity": None, "world_kwargs": {}, "seeds": [r["seed"]]} for r in runs]
     return {"rows": rows, "runs": runs}
 
 
@@ -112,6 +112,10 @@ def test_an_export_replaces_a_model_whole_and_refuses_two_rows_of_one_name(tmp_p
     twin = {**r, "sweep": "t"}
     with pytest.raises(ConfigError, match="two rows would both be"):
         export_reference_models(_results([r, twin]), models)
+    later = {**r, "env": "AmphibianHuntEasy-v2", "model": str(_fake_run(tmp_path, "b", stats=False) / "model.zip")}
+    paths = export_reference_models(_results([r, later]), models)  # the same tier on v1 and v2: two names
+    assert [p.name for p in paths] == ["ppo-easy.zip", "ppo-easy-v2.zip"]
+    assert (models / "ppo-easy-v2.zip").read_bytes() == b"new model b"
 
 
 def test_an_exported_config_names_its_hyperparameter_file_relative_to_the_repository(tmp_path):
