@@ -15,7 +15,7 @@ def test_torchrl_gymenv_rollout_and_collector():
     from torchrl.envs import GymEnv
     from torchrl.envs.utils import check_env_specs
 
-    env = GymEnv("AmphibianHuntEasy-v1")
+    env = GymEnv("AmphibianHuntEasy-v2")
     check_env_specs(env)  # TorchRL's own conformance check of specs against real rollouts
     env.set_seed(0)
     td = env.rollout(40)
@@ -37,7 +37,7 @@ def test_rllib_ppo_trains_a_few_iterations_on_a_local_ray():
     ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)  # never a running cluster
     try:
         # the "module:id" form makes RLlib's remote env runner import envs (which registers the ids) itself
-        config = (PPOConfig().environment("envs:AmphibianHuntEasy-v1")
+        config = (PPOConfig().environment("envs:AmphibianHuntEasy-v2")
                   # a cold numba cache makes the runner's first sample compile the env's kernels (a minute or
                   # more beside the other test worker's compiles): past RLlib's 60 s sample timeout that
                   # iteration would come back empty, not slow
@@ -60,7 +60,7 @@ def test_rllib_ppo_trains_a_few_iterations_on_a_local_ray():
         assert any(not torch.equal(a, b) for a, b in zip(before, after, strict=True)), "PPO changed no weight"
         import gymnasium as gym
 
-        env = gym.make("AmphibianHuntEasy-v1")
+        env = gym.make("AmphibianHuntEasy-v2")
         obs, _ = env.reset(seed=0)
         out = module.forward_inference({"obs": torch.as_tensor(obs[None])})
         dist = module.get_inference_action_dist_cls().from_logits(out["action_dist_inputs"])

@@ -4,7 +4,7 @@
   `configs/sac.yaml` as they are committed: the files are in the Zoo's format, and mean the same there as in
   train.py (observation-only VecNormalize, SB3's default activations).
 - `tests/clients/ppo_continuous_action.py`, a gymnasium-1.x PPO in CleanRL's single-file style, trains on
-  `gym.make("envs:AmphibianHunt-v1")` behind gymnasium's standard wrappers.
+  `gym.make("envs:AmphibianHunt-v2")` behind gymnasium's standard wrappers.
 
 The trainers run as child processes, killed on every way out of the test.
 """
@@ -52,7 +52,7 @@ def run_child(args: list[str], timeout: int = TIMEOUT) -> subprocess.CompletedPr
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
-def committed(algo: str, env_id: str = "AmphibianHunt-v1") -> dict:
+def committed(algo: str, env_id: str = "AmphibianHunt-v2") -> dict:
     return yaml.safe_load((ROOT / "configs" / f"{algo}.yaml").read_text())[env_id]
 
 
@@ -76,7 +76,7 @@ def test_committed_configs_mean_the_same_in_train_py_as_in_the_zoo(algo):
         # the Zoo builds VecNormalize(**normalize); train.py builds VecNormalize(norm_obs=True, norm_reward=False)
         assert hyper["normalize"] == {"norm_obs": True, "norm_reward": False}, env_id
     hyper = committed(algo)
-    venv = make_vec_env("AmphibianHuntEasy-v1", 8, 0, hyper["normalize"])  # 8 x 128 = PPO's batch
+    venv = make_vec_env("AmphibianHuntEasy-v2", 8, 0, hyper["normalize"])  # 8 x 128 = PPO's batch
     try:
         assert (venv.norm_obs, venv.norm_reward) == (True, False)
         model = algo_class(algo)(hyper["policy"], venv, device="cpu", **sb3_kwargs({**hyper, **SMALL_BUFFER[algo]}))
@@ -91,17 +91,17 @@ def test_rl_zoo_trains_on_the_committed_config(algo, tmp_path):
     from stable_baselines3 import PPO, SAC
 
     steps = 512 if algo == "ppo" else 300
-    out = run_child(["-m", "rl_zoo3.train", "--algo", algo, "--env", "AmphibianHunt-v1", "--gym-packages", "envs",
+    out = run_child(["-m", "rl_zoo3.train", "--algo", algo, "--env", "AmphibianHunt-v2", "--gym-packages", "envs",
                      "-conf", f"configs/{algo}.yaml", "-n", str(steps), "-f", str(tmp_path), "--seed", "0",
                      "--eval-freq", str(steps), "--eval-episodes", "1", "--device", "cpu", "--num-threads", "1",
                      "--hyperparams", *ZOO_OVERRIDES[algo]])
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
-    run = tmp_path / algo / "AmphibianHunt-v1_1"
-    model = (PPO if algo == "ppo" else SAC).load(run / "AmphibianHunt-v1.zip", device="cpu")
+    run = tmp_path / algo / "AmphibianHunt-v2_1"
+    model = (PPO if algo == "ppo" else SAC).load(run / "AmphibianHunt-v2.zip", device="cpu")
     assert model.num_timesteps == steps
     assert (run / "best_model.zip").is_file() and (run / "evaluations.npz").is_file()  # its evaluation ran
     # the Zoo read our file unchanged, bar the test's overrides
-    saved = dict(yaml.load((run / "AmphibianHunt-v1" / "config.yml").read_text(), Loader=yaml.UnsafeLoader))
+    saved = dict(yaml.load((run / "AmphibianHunt-v2" / "config.yml").read_text(), Loader=yaml.UnsafeLoader))
     saved["normalize"].pop("gamma")  # the Zoo adds the algorithm's gamma to VecNormalize's keywords
     if algo == "sac":
         saved["policy_kwargs"].pop("use_sde")  # SB3's SAC adds use_sde to the (same) policy_kwargs dict
@@ -110,13 +110,13 @@ def test_rl_zoo_trains_on_the_committed_config(algo, tmp_path):
         key, value = pair.split(":")
         expected[key] = int(value)
     assert saved == expected
-    with open(run / "AmphibianHunt-v1" / "vecnormalize.pkl", "rb") as fh:
+    with open(run / "AmphibianHunt-v2" / "vecnormalize.pkl", "rb") as fh:
         norm = pickle.load(fh)
     assert (norm.norm_obs, norm.norm_reward) == (True, False)  # as train.py normalizes
 
 
 def test_cleanrl_style_ppo_trains_on_gymnasium_1x():
-    out = run_child([str(CLIENT), "--env-id", "envs:AmphibianHunt-v1", "--seed", "1", "--num-envs", "2",
+    out = run_child([str(CLIENT), "--env-id", "envs:AmphibianHunt-v2", "--seed", "1", "--num-envs", "2",
                      "--num-steps", "128", "--total-timesteps", "512", "--max-episode-steps", "100",
                      "--num-minibatches", "4", "--update-epochs", "4"])
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
