@@ -7,15 +7,8 @@ from typing import Any
 
 from envs.hunt.scenarios import TIER_OF
 
+from .formatting import figure, figure_ci
 from .scoring import REFERENCES
-
-
-def _f(x: float | None) -> str:
-    return "-" if x is None else f"{x:.3f}"
-
-
-def _fci(x: float | None, ci: list[float] | None) -> str:
-    return "-" if x is None else (f"{x:.3f}" if not ci else f"{x:.3f} [{ci[0]:.3f}, {ci[1]:.3f}]")
 
 
 def _robustness_flags(results: dict[str, Any]) -> str:
@@ -59,13 +52,13 @@ def markdown(results: dict[str, Any]) -> str:
         sev = "-" if r["severity"] is None else f"{r['severity']:g}"
         name = r["agent"] if r["kind"] == "learned" else f"{r['agent']} (`{r['agent_spec']}`)"
         seeds = "-" if r["seeds"] is None else str(len(r["seeds"]))
-        score = _fci(r["score_value"], r.get("score_ci95"))
-        norm = _fci(r["normalized_score"], r.get("normalized_score_ci95"))
-        poi = _fci(r.get("probability_of_improvement"), r.get("probability_of_improvement_ci95"))
+        score = figure_ci(r["score_value"], r.get("score_ci95"))
+        norm = figure_ci(r["normalized_score"], r.get("normalized_score_ci95"))
+        poi = figure_ci(r.get("probability_of_improvement"), r.get("probability_of_improvement_ci95"))
         steps = "-" if r["env_steps"] is None else f"{r['env_steps']:,}"
         wall = "-" if r["wall_clock_s"] is None else f"{r['wall_clock_s']:,.0f}"
-        lines.append(f"| {tier} | {sev} | {name} | {seeds} | {score} | {norm} | {_f(r['capture_rate'])} | {poi} | "
-                     f"{_f(r['mean_time_to_first_capture_s'])} | {_f(r['mean_energy_j'])} | {steps} | {wall} |")
+        lines.append(f"| {tier} | {sev} | {name} | {seeds} | {score} | {norm} | {figure(r['capture_rate'])} | {poi} | "
+                     f"{figure(r['mean_time_to_first_capture_s'])} | {figure(r['mean_energy_j'])} | {steps} | {wall} |")
     lines += ["", "## Per tier", ""] + [f"- {TIER_OF[v['env']]}: {v['verdict']}" for v in results["verdicts"]]
     lines += ["", "## Per-seed scores", "", "| tier | agent | seeds | scores | normalized |",
               "| --- | --- | --- | --- | --- |"]
@@ -84,7 +77,7 @@ def markdown(results: dict[str, Any]) -> str:
                                                            results["robustness"][0]["severities"]) + " |",
                   "| --- | --- | --- | " + " | ".join("---" for _ in results["robustness"][0]["severities"]) + " |"]
         for c in results["robustness"]:
-            cells = " | ".join(_fci(v, ci if c["agent"] not in REFERENCES else None)
+            cells = " | ".join(figure_ci(v, ci if c["agent"] not in REFERENCES else None)
                                for v, ci in zip(c["iqm"], c["ci95"], strict=True))
             lines.append(f"| {c['tier']} | {c['agent']} | {c['trained']} | {cells} |")
         lines += ["", "![robustness curves](robustness.png)"]

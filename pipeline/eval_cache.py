@@ -9,8 +9,8 @@ under a key of all of that:
   statistics and its run config: `agents.policy.PolicyAgent.load` reads these three);
 * the code: the sha256 of every source file of ``envs/`` and ``agents/``, of the evaluation, its agents,
   its bounds and its statistics (``pipeline/evaluation.py``, ``agent_specs.py``, ``bounds.py``, ``stats.py``)
-  and of the agents' gain files (``configs/servo.yaml``, ``configs/oracle.yaml``), and the versions of numpy, numba, torch,
-  stable-baselines3 and gymnasium, and `ROW_VERSION` (the row's fields). Any edit there evaluates anew:
+  and of the agents' gain files (``configs/servo.yaml``, ``configs/oracle.yaml``), and the versions of numpy,
+  numba, torch, stable-baselines3 and gymnasium, and `ROW_VERSION` (the row's fields). Any edit there evaluates anew:
   the cache saves the work between regenerations of unchanged code (as a grid fills), never at the price of
   a stale row;
 * the env id and its effective keywords (the model's own merged with the evaluation's, a ladder tier's default

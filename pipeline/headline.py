@@ -38,6 +38,7 @@ from . import landing
 from .agent_specs import BEST_CLASSICAL
 from .atomic import recover
 from .bounds import bound_refusal
+from .formatting import interval
 from .sweep_spec import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -103,8 +104,8 @@ def _learned_cell(row: dict[str, Any] | None, planned: int) -> tuple[str, float 
     n = len(row["seeds"])
     seeds = f"{n} seed{'s' if n != 1 else ''}" + (f" of {planned}" if planned > n else "")
     budget = f"{_steps(row['env_steps'])} steps in {row['wall_clock_s'] / 60:.0f} min"
-    interval = "" if ci is None or ci[0] is None else f" [{ci[0]:.3f}, {ci[1]:.3f}]"
-    return f"{{v}}{interval}, {seeds}, {budget}", value
+    shown = "" if ci is None or ci[0] is None else f" {interval(ci)}"
+    return f"{{v}}{shown}, {seeds}, {budget}", value
 
 
 def _learned_row(rows: list[dict[str, Any]], env_id: str, algo: str, configuration: str) -> dict[str, Any] | None:

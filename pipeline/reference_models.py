@@ -85,15 +85,16 @@ def _copy_model(src: Path, models_dir: Path, name: str) -> None:
 
 def export_reference_models(results: dict[str, Any], models_dir: Path, min_seeds: int = 1) -> list[Path]:
     """Copy each learned row's median-seed run into ``models_dir`` as ``<configuration>-<tier>.zip`` (its
-    label's, with ``-severity<s>`` off a ladder tier's default, and ``-v<N>`` on an env version after v1) with its VecNormalize statistics, config and
-    TensorBoard logs beside it (`evaluate.py` finds them from the zip's path, as for the committed models),
-    and note it in the row (reference_model, reference_seed). A model of the same name there is replaced
-    whole (zip, statistics, config, logs: nothing of the old one stays beside the new); two rows that would
-    share a name are a ConfigError. Rows with fewer than ``min_seeds`` runs are left out (a grid still
-    filling: its median seed would move, and each export is a committed binary). Where the median run is a
-    recorded one (its trial dir, and model, gone): its earlier export in ``models_dir`` stands if there is
-    one, else the run nearest to it in score of those here, counting the run an earlier stand-in export in
-    ``models_dir`` is of (that export then stands), else none; ``reference_note`` says which."""
+    label's, with ``-severity<s>`` off a ladder tier's default, and ``-v<N>`` on an env version after v1) with
+    its VecNormalize statistics, config and TensorBoard logs beside it (`evaluate.py` finds them from the
+    zip's path, as for the committed models), and note it in the row (reference_model, reference_seed). A
+    model of the same name there is replaced whole (zip, statistics, config, logs: nothing of the old one
+    stays beside the new); two rows that would share a name are a ConfigError. Rows with fewer than
+    ``min_seeds`` runs are left out (a grid still filling: its median seed would move, and each export is a
+    committed binary). Where the median run is a recorded one (its trial dir, and model, gone): its earlier
+    export in ``models_dir`` stands if there is one, else the run nearest to it in score of those here,
+    counting the run an earlier stand-in export in ``models_dir`` is of (that export then stands), else none;
+    ``reference_note`` says which."""
     models_dir = Path(models_dir)
     if models_dir.exists() and not models_dir.is_dir():
         raise ConfigError(f"--export-models {models_dir} is a file, not a folder")

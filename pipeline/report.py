@@ -14,14 +14,7 @@ import envs  # noqa: F401
 from envs.creature.params import N_DOF
 
 from .agent_specs import AgentSpec, make_agent
-
-
-def _f3(x: float | None) -> str:
-    return "n/a" if x is None else f"{x:.3f}"
-
-
-def _ci3(ci: list | None) -> str:
-    return "n/a" if ci is None or ci[0] is None else f"[{ci[0]:.3f}, {ci[1]:.3f}]"
+from .formatting import figure, interval
 
 
 def headline_table(rows: list[dict[str, Any]]) -> str:
@@ -32,8 +25,8 @@ def headline_table(rows: list[dict[str, Any]]) -> str:
         lo, hi = r["capture_rate_ci95"]
         t = r["mean_time_to_first_capture_s"]
         lines.append(f"| {r['agent']} | {r['env']} | {r['capture_rate']:.3f} | [{lo:.3f}, {hi:.3f}] | "
-                     f"{_f3(r['reachability_bound'])} | {_f3(r['normalized_capture_rate'])} | "
-                     f"{_ci3(r['normalized_capture_rate_ci95'])} | "
+                     f"{figure(r['reachability_bound'], 'n/a')} | {figure(r['normalized_capture_rate'], 'n/a')} | "
+                     f"{interval(r['normalized_capture_rate_ci95'], 'n/a')} | "
                      f"{r['success_rate']:.3f} | {'-' if t is None else f'{t:.2f}'} | {r['mean_energy']:.3f} | "
                      f"{r['mean_return']:.2f} |")
     valued = [r for r in rows if r["value_rate"] != r["capture_rate"] or r["value_bound"] != r["reachability_bound"]]
@@ -43,8 +36,8 @@ def headline_table(rows: list[dict[str, Any]]) -> str:
         for r in valued:
             lo, hi = r["value_rate_ci95"]
             lines.append(f"| {r['agent']} | {r['env']} | {r['value_rate']:.3f} | [{lo:.3f}, {hi:.3f}] | "
-                         f"{_f3(r['value_bound'])} | {_f3(r['normalized_value_rate'])} | "
-                         f"{_ci3(r['normalized_value_rate_ci95'])} | {r['mean_value_caught']:.2f} |")
+                         f"{figure(r['value_bound'], 'n/a')} | {figure(r['normalized_value_rate'], 'n/a')} | "
+                         f"{interval(r['normalized_value_rate_ci95'], 'n/a')} | {r['mean_value_caught']:.2f} |")
     lures = [r for r in rows if r["mean_debris_taken"] > 0]
     if lures:  # the debris tier: floating specks the tongue took for nothing
         lines += ["", "| agent | env | specks taken per episode |", "| --- | --- | --- |"]
@@ -62,8 +55,9 @@ def bounds_table(rows: list[dict[str, Any]]) -> str:
         if r["env"] in seen:
             continue
         seen.add(r["env"])
-        lines.append(f"| {r['env']} | {r['episodes']} | {_f3(r['reachability_bound'])} | "
-                     f"{_ci3(r['reachability_bound_ci95'])} | {_f3(r['episodes_with_unreachable_insect'])} |")
+        lines.append(f"| {r['env']} | {r['episodes']} | {figure(r['reachability_bound'], 'n/a')} | "
+                     f"{interval(r['reachability_bound_ci95'], 'n/a')} | "
+                     f"{figure(r['episodes_with_unreachable_insect'], 'n/a')} |")
     return "\n".join(lines)
 
 

@@ -19,6 +19,7 @@ from agents.errors import ConfigError
 
 from .agent_specs import AgentSpec
 from .evaluation import evaluate_agent
+from .formatting import figure, figure_ci, interval
 from .stats import aggregate
 from .sweep import FAILED_OUTCOMES, RESULTS, trial_error, trial_status
 
@@ -91,7 +92,7 @@ def evaluate_sweep(sweep_dir: Path, episodes: int | None = None, seed: int | Non
 
 
 def _ci(m: list[float]) -> str:
-    return f"{m[0]:.3f} [{m[1]:.3f}, {m[2]:.3f}]"
+    return figure_ci(m[0], m[1:])
 
 
 def markdown(report: dict[str, Any]) -> str:
@@ -120,7 +121,7 @@ def markdown(report: dict[str, Any]) -> str:
                   "| --- | --- | --- | --- |"]
         for r in report["references"]:
             lo, hi = r["capture_rate_ci95"]
-            lines.append(f"| {r['agent']} | {r['env']} | {r['capture_rate']:.3f} | [{lo:.3f}, {hi:.3f}] |")
+            lines.append(f"| {r['agent']} | {r['env']} | {figure(r['capture_rate'])} | {interval([lo, hi])} |")
     lines += ["", "## Trials that failed, were retried or have not finished", ""]
     if not report["failed"] and not report["retried"] and not report["unfinished"]:
         lines.append("None: every trial finished on its first attempt.")
