@@ -475,7 +475,8 @@ def _first_exit(q0, v0, q1, v1, h, lo, hi) -> float:
 # interval, s: `envs.hunt.core._hunt_physics`), flow (the water's
 # velocity), D0, W, uq, uv (ROSW: D at the step's start, the factored stage matrix, each stage's increments),
 # stats (stats[0] steps taken, stats[1] forward-dynamics evaluations, stats[2] steps rejected, stats[3]
-# intervals that `carry_on` handed to RK4: counters the benchmarks and the env's physics record read). Callers read q0, v0 and v_end for the step's dense output.
+# intervals that `carry_on` handed to RK4: counters the benchmarks and the env's physics record read).
+# Callers read q0, v0 and v_end for the step's dense output.
 Work = namedtuple("Work", ["D", "Minv", "e", "k1", "k2", "k3", "k0", "qa", "va", "q0", "v0", "q1", "v1", "v_end",
                            "a", "au0", "au1", "lock", "first", "meta", "flow", "D0", "W", "uq", "uv", "stats"])
 

@@ -60,7 +60,7 @@ BOUND = np.dtype([("speed", "f8"), ("accel", "f8"), ("reach", "f8"), ("half_y", 
 
 class BoundRefused(ValueError):
     """The world lies outside the bound's model (evading insects, insects that outrun the body, no drag, ...):
-    no sound bound exists for it, so a report gives none (`pipeline.evaluation.bound_refusal`). Bad input
+    no sound bound exists for it, so a report gives none (`pipeline.bounds.bound_refusal`). Bad input
     (shapes, values) stays a plain ValueError."""
 
 
