@@ -72,3 +72,18 @@ def test_the_soak_table_is_soak_json():
         assert (tier, policy) == (c["tier"], c["policy"]) and c["finite"]
         assert _number(steps) == c["env_steps"] and _number(episodes) == c["episodes"]
         assert float(rss) == round(c["rss_after_warmup_mb"], 1) and float(growth) == round(100 * c["rss_growth"], 2)
+
+
+def test_the_stall_figures_are_stall_rate_json():
+    rows = json.loads((ROOT / "results" / "stall_rate.json").read_text())["rows"]
+    doc = " ".join(_doc("performance.md").split())
+    rnd = [r["fallbacks_per_1000_env_steps"] for r in rows if r["agent"] == "random" and r["fallbacks"]]
+    best = [r["fallbacks_per_1000_env_steps"] for r in rows if r["agent"] != "random" and r["fallbacks"]]
+    assert f"{min(rnd):.3f}-{max(rnd):.3f} times per 1000 env steps under random torques" in doc
+    assert f"and {min(best):.3f}-{max(best):.3f} under the best classical hunter" in doc
+    by = {r["tier"]: r for r in rows if r["agent"] != "random"}
+    leaves, canopy = by["leaves"], by["canopy"]
+    assert (f"leaves ({leaves['fallbacks']} intervals in {leaves['episodes_with_a_fallback']} of "
+            f"{leaves['episodes']} episodes: {leaves['evaluations_per_env_step']:.1f} evaluations") in doc
+    assert f"canopy ({canopy['fallbacks']} in {canopy['episodes_with_a_fallback']}: " \
+           f"{canopy['evaluations_per_env_step']:.1f})" in doc
