@@ -129,7 +129,8 @@ def headline_rows(results: dict[str, Any], planned: dict[tuple[str, str, str], i
     """The table's cells, one list per tier: tier, oracle, best classical, PPO, PPO zero-shot, SAC, from the
     tier's newest env version with results (`shown_version`; an older one is named in the tier's label). A
     tier without a row of its own (no run trained on it yet) takes the oracle and the classical hunter from
-    the robustness curves, marked with a dagger (their episodes, `robustness_episodes`)."""
+    the robustness curves, marked with a dagger (their episodes, `robustness_episodes`). A learned column with no
+    run on the row's version shows its newest older version's figure, marked "(v1)", never bold."""
     rows = [r for r in results["rows"] if _at_default(r)]
     table = []
     for tier in TIERS:
@@ -165,7 +166,15 @@ def headline_rows(results: dict[str, Any], planned: dict[tuple[str, str, str], i
                 continue
             algo, configuration = COLUMNS[column]
             learned = _learned_row(rows, id_, algo, configuration)
-            cells.append(_learned_cell(learned, planned.get((algo, configuration, id_), 0)))
+            cell = _learned_cell(learned, planned.get((algo, configuration, id_), 0))
+            older = None if learned is not None else next(
+                (v for v in range(version - 1, 0, -1) if _learned_row(rows, env_id(tier, v), algo, configuration)),
+                None)
+            if older is not None:  # no run on this version yet: the older version's, marked, and never the best
+                text, _ = _learned_cell(_learned_row(rows, env_id(tier, older), algo, configuration), 0)
+                fig, _ = _norm(_learned_row(rows, env_id(tier, older), algo, configuration))
+                cell = (text.replace("{v}", f"{fig:.3f}") + f" (v{older})", None)
+            cells.append(cell)
         values = [round(v, 3) for _, v in cells if v is not None]
         best = max(values) if len(values) > 1 and values.count(max(values)) == 1 else None
         shown = []
@@ -221,8 +230,11 @@ def headline_block(results: dict[str, Any], planned: dict[tuple[str, str, str], 
         lines += [f"- †: no run trained on the tier yet, so from the robustness curves "
                   f"({results.get('robustness_episodes')} episodes per point)."]
     shown = [r["env"] for r in results["rows"] if _at_default(r)]
-    for v in sorted({shown_version(shown, t) for t in TIERS} - {LATEST_VERSION}):
-        lines += [f"- (v{v}): the tier's results are from its `-v{v}` id; v{LATEST_VERSION}'s are not yet run."]
+    older = {shown_version(shown, t) for t in TIERS} - {LATEST_VERSION}
+    older |= {int(m.group(1)) for row in table for cell in row[1:] for m in [re.search(r"\(v(\d+)\)$", cell)] if m}
+    for v in sorted(older):
+        lines += [f"- (v{v}): from the `-v{v}` id, v{LATEST_VERSION}'s not yet run: a whole tier (in its label) or "
+                  "one learner's cell (at its end, never bold)."]
     if verdicts:
         lines += verdict_lines(results)
     steps, hours = results.get("total_env_steps"), results.get("total_wall_clock_s")

@@ -97,8 +97,11 @@ def test_each_tier_shows_its_newest_version_with_results_and_names_an_older_one(
     assert table["hard"][:3] == ["hard", "0.960", "0.700 (`servo`)"]  # v2's rows, unmarked; not v1's 0.955
     assert table["leaves"][0] == "leaves (v1)"  # v1's rows only: marked
     block = headline.headline_block(r, {})
-    assert "- (v1): the tier's results are from its `-v1` id; v2's are not yet run." in block
+    assert "- (v1): from the `-v1` id, v2's not yet run: a whole tier (in its label) or one learner's cell" in block
     assert "hard (+0.200)" in block and "hard (+0.134)" not in block  # the verdict of the version shown
+    r["rows"].append(_learned(HARD, "sac", 0.776, 3))  # SAC only on v1: its v1 cell, marked, not bold
+    table = _table(r)
+    assert table["hard"][5] == "0.776 [0.766, 0.786], 3 seeds, 3M steps in 25 min (v1)"
     r["rows"] = [row for row in r["rows"] if row["env"] == hard2]
     assert "(v1)" not in headline.headline_block(r, {})
 
