@@ -80,3 +80,34 @@ def test_a_row_cut_short_is_evaluated_again(tmp_path):
     path.write_text('{"capture_rate": 0.')
     row = ec.evaluate_cached(servo, "AmphibianHuntEasy-v1", 2, 10000, None, tmp_path)
     assert json.loads(path.read_text())["capture_rate"] == row["capture_rate"] == pytest.approx(1.0)
+
+
+FILLER = """
+import json, sys
+sys.path.insert(0, {root!r})
+import pipeline.eval_cache as ec
+from pipeline.agent_specs import parse_agents
+(spec,) = parse_agents("random")
+for seed in {seeds!r}:  # the two processes share two of their seeds: the same key written by both at once
+    ec.evaluate_cached(spec, "AmphibianHuntEasy-v1", 2, seed, None, {cache!r})
+"""
+
+
+def test_two_processes_filling_one_cache_at_once_leave_every_row_whole_and_right(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = str(Path(__file__).resolve().parents[1])
+    cache = tmp_path / "cache"
+    seeds = ([10000, 10001, 10002, 10003], [10002, 10003, 10004, 10005])
+    procs = [subprocess.Popen([sys.executable, "-c", FILLER.format(root=root, seeds=s, cache=str(cache))])
+             for s in seeds]
+    assert all(p.wait(timeout=600) == 0 for p in procs)
+    stored = sorted(cache.glob("*.json"))
+    assert len(stored) == 6 and not list(cache.glob(".*"))  # one row per key, no temporary file left
+    (spec,) = parse_agents("random")
+    for seed in range(10000, 10006):  # each row is the one this process evaluates (ignoring the cache)
+        path = cache / f"{ec.cache_key(spec, 'AmphibianHuntEasy-v1', 2, seed, None)}.json"
+        direct = ec.evaluate_cached(spec, "AmphibianHuntEasy-v1", 2, seed, None, None)
+        assert json.loads(path.read_text()) == json.loads(json.dumps(direct))
