@@ -266,22 +266,18 @@ def _measure(eyes, pos, alive, noise, cam, surf, leaves, canopy, s, mode, scratc
         measure_one(eyes, pos, alive, noise, cam, surf, leaves, canopy, s.uv, s.vis, s.dist, scratch.front)
 
 
-@numba.njit(cache=True)
-def _observe(s, env, P, lim, body, noise, obs, scratch):
-    """Measure through the eyes at the env's pose, then write the observation row (features / state /
-    measurements / proprioception).
-
-    env: the env's current values (`Env`); the measurement lands in the record ``s`` (uv, vis, flow, dist).
-    Record fields are taken once: numba rebuilds a nested array's view on every record access.
-    """
-    q, qd, pos, vel, alive = env.q, env.qd, env.pos, env.vel, env.alive
+@numba.njit(cache=True, inline="always")
+def _look(s, env, P, body, noise, scratch):
+    """The eyes at the env's pose (or at the pose `HuntConfig.lag_frames` ago, with that frame's insects): their
+    measurement into the record ``s`` (uv, vis, dist; `_measure`) and the image flow since the last frame (a
+    fresh episode's is zero). The eyes' positions are left in scratch.eyes."""
+    q, pos, alive = env.q, env.pos, env.alive
     uv, vis, flow = s.uv, s.vis, s.flow
     shown = scratch.shown  # what the eyes can see: the live insects and the floating debris alike
     debris = env.debris
     for k in range(alive.shape[0]):
         shown[k] = alive[k] | debris[k]
-    K = alive.shape[0]
-    uv_old, vis_old, key, order, point = scratch.uv_old, scratch.vis_old, scratch.key, scratch.order, scratch.point
+    uv_old, vis_old = scratch.uv_old, scratch.vis_old
     cam = P.eye
     # the eyes: `envs.world.reach.head_one`, then `envs.world.optics.place_eyes`
     eyes = scratch.eyes
@@ -312,19 +308,29 @@ def _observe(s, env, P, lim, body, noise, obs, scratch):
         flow_one(uv_old, vis_old, uv, vis, 1.0 / P.control_dt, flow)
     else:  # a fresh episode has no previous frame
         flow[:] = 0.0
-    if mode == OBS_MEASUREMENTS:
-        # this frame's detections, each eye's in image order, after the frames before it (zeros at reset)
-        history = s.meas
-        if s.t > 0:
-            for h in range(history.shape[0] - 1, 0, -1):
-                history[h, :] = history[h - 1, :]
-        else:
-            history[:, :] = 0.0
-        layout.encode_measurement_frame(history[0], scratch.eye_uv, scratch.eye_vis, cam.centre, order)
-        layout.encode_measurements(obs, 0, history)
-        layout.encode_proprio(obs, history.size, q, qd, s.strike, s.strike_caught, lim)
-        return
-    # sort slots nearest first: by stereo range (constant-corrected) for features, true range for state
+
+
+@numba.njit(cache=True, inline="always")
+def _write_measurements(s, q, qd, lim, cam, obs, scratch):
+    """The measurements observation: this frame's detections, each eye's in image order, after the frames before
+    it (zeros at reset), then the proprioception."""
+    history = s.meas
+    if s.t > 0:
+        for h in range(history.shape[0] - 1, 0, -1):
+            history[h, :] = history[h - 1, :]
+    else:
+        history[:, :] = 0.0
+    layout.encode_measurement_frame(history[0], scratch.eye_uv, scratch.eye_vis, cam.centre, scratch.order)
+    layout.encode_measurements(obs, 0, history)
+    layout.encode_proprio(obs, history.size, q, qd, s.strike, s.strike_caught, lim)
+
+
+@numba.njit(cache=True, inline="always")
+def _nearest_first(uv, vis, pos, alive, eyes, cam, mode, scratch):
+    """scratch.order: the insect slots nearest first, by stereo range (constant-corrected) for features, true
+    range for state; a slot the eyes do not see (or, for state, a dead insect) last."""
+    key, order, point = scratch.key, scratch.order, scratch.point
+    K = alive.shape[0]
     for k in range(K):
         order[k] = k
         key[k] = np.inf
@@ -340,18 +346,44 @@ def _observe(s, env, P, lim, body, noise, obs, scratch):
         while j > 0 and key[order[j]] < key[order[j - 1]]:
             order[j], order[j - 1] = order[j - 1], order[j]
             j -= 1
+
+
+@numba.njit(cache=True, inline="always")
+def _write_slots(obs, uv, flow, vis, pos, vel, alive, order, P, mode) -> int:
+    """The insect slots of the features or state observation in ``order``; returns the next column."""
     col = 0
+    K = alive.shape[0]
     if mode == OBS_FEATURES:
-        fs = 1.0 / cam.resolution  # flow of one image width per second -> 1
+        fs = 1.0 / P.eye.resolution  # flow of one image width per second -> 1
         for i in range(K):
             k = order[i]
-            layout.encode_features_slot(obs, col, uv[k], flow[k], vis[k], cam.centre, fs)
+            layout.encode_features_slot(obs, col, uv[k], flow[k], vis[k], P.eye.centre, fs)
             col += SLOT_FEATURES
     elif mode == OBS_STATE:
         for i in range(K):
             k = order[i]
             layout.encode_state_slot(obs, col, pos[k], vel[k], alive[k], P)
             col += SLOT_STATE
+    return col
+
+
+@numba.njit(cache=True)
+def _observe(s, env, P, lim, body, noise, obs, scratch):
+    """Measure through the eyes at the env's pose (`_look`), then write the observation row: measurements, or
+    the insect slots nearest first (features / state), then the proprioception.
+
+    env: the env's current values (`Env`); the measurement lands in the record ``s`` (uv, vis, flow, dist).
+    Record fields are taken once: numba rebuilds a nested array's view on every record access.
+    """
+    _look(s, env, P, body, noise, scratch)
+    q, qd = env.q, env.qd
+    mode = P.obs_mode
+    if mode == OBS_MEASUREMENTS:
+        _write_measurements(s, q, qd, lim, P.eye, obs, scratch)
+        return
+    uv, vis = s.uv, s.vis
+    _nearest_first(uv, vis, env.pos, env.alive, scratch.eyes, P.eye, mode, scratch)
+    col = _write_slots(obs, uv, s.flow, vis, env.pos, env.vel, env.alive, scratch.order, P, mode)
     layout.encode_proprio(obs, col, q, qd, s.strike, s.strike_caught, lim)
 
 
