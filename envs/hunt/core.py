@@ -524,24 +524,16 @@ def _current_push(s, q, dt, P, body, scratch):
         push[i] = m * (jac[0, 0, i] * a[0] + jac[0, 1, i] * a[1] + jac[0, 2, i] * a[2])
 
 
-@numba.njit(cache=True)
-def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
-    """One env's control period (see `step`). Returns a creature-kernel status."""
-    tau, q_old, caught, T = scratch.tau, scratch.q_old, scratch.caught, scratch.T
-    K = noise.shape[0]
+@numba.njit(cache=True, inline="always")
+def _drive(s, env, action, P, lim, body, scratch):
+    """The control period's physics: the action as generalized force within the actuator limits (torque
+    mode, or velocity mode's computed-torque loop), a current's push added, then `_hunt_physics`, the sticky
+    tip catching along its integrated path while the insects fly straight (they turn only at the step's end).
+    Counts the integrator's work in s.physics and the actuators' in s.energy. Returns (status, insects caught,
+    debris taken, the period's actuator work in J)."""
+    tau, q_old = scratch.tau, scratch.q_old
+    q, qd = env.q, env.qd
     dt = P.control_dt
-    # work on contiguous copies: numba types record fields as any-layout arrays, which cost more in the
-    # hot loops; they are written back at the end
-    env = Env(s.q.copy(), s.qd.copy(), s.pos.copy(), s.vel.copy(), s.alive.copy(), s.tip.copy(), s.debris.copy())
-    q, qd, pos, vel, alive, tip, debris = env
-    for i in range(N):
-        if not math.isfinite(action[i]):
-            return CK.NONFINITE
-    # action -> generalized force, within the actuator limits, then physics; the sticky tip catches
-    # along its integrated path while the insects fly straight (they turn only at the step's end)
-    for k in range(K):
-        caught[k] = False
-        scratch.taken[k] = False
     q0 = q.copy()
     work, phys = scratch.work, s.physics
     work.meta[2] = phys.h_start if phys.h_start > 0.0 else P.control_dt / P.physics_substeps
@@ -566,7 +558,7 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
             q_old[:] = q
             status, got, took = _hunt_physics(env, tau_phys, j * dt / n_loop, dt / n_loop, P, body, scratch)
             if status != CK.OK:
-                return status
+                return status, n_caught, n_taken, e_step
             n_caught += got
             n_taken += took
             for i in range(N):
@@ -579,7 +571,7 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
                 tau_phys[i] = tau[i] + s.tau_water[i]
         status, n_caught, n_taken = _hunt_physics(env, tau_phys, 0.0, dt, P, body, scratch)
         if status != CK.OK:
-            return status
+            return status, n_caught, n_taken, e_step
         for i in range(N):
             e_step += abs(tau[i] * (q[i] - q0[i]))
     phys.h_start = work.meta[2]
@@ -589,16 +581,32 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     phys.fallbacks += work.stats[3]
     s.tau[:] = tau
     s.energy += e_step
-    gen.fk(q, body, T)
-    for i in range(3):
-        tip[i] = T[i, 3]
-    # the insects left fly on (erratic flight: its standard normals follow the pixel noise's 4 columns)
+    return CK.OK, n_caught, n_taken, e_step
+
+
+@numba.njit(cache=True, inline="always")
+def _world_moves(s, env, noise, P, n_taken, scratch):
+    """After the physics: the insects left fly on (erratic flight: its standard normals follow the pixel
+    noise's 4 columns), the ones that saw the tip loom flee (s.tip: still the step's start), the debris the
+    tongue left drifts on."""
+    pos, vel, alive, tip, debris = env.pos, env.vel, env.alive, env.tip, env.debris
     s.lost += move_one(Insects(pos, vel, alive, scratch.lost), noise[:, PIXEL_NOISE:], P.flight)
-    if P.flight.evasive:  # the insects that saw the tip loom (s.tip: still the step's start)
+    if P.flight.evasive:
         evade_one(pos, vel, alive, s.alarm, s.flee, s.tip, tip, noise[:, PIXEL_NOISE:], P.flight)
-    if P.n_debris > 0:  # the debris the tongue left drifts on
-        drift_debris(pos, vel, debris, P.arena_half_width, dt, s.vis)
+    if P.n_debris > 0:
+        drift_debris(pos, vel, debris, P.arena_half_width, P.control_dt, s.vis)
         s.debris_taken += n_taken
+
+
+@numba.njit(cache=True, inline="always")
+def _tally(s, env, P, n_caught, e_step, scratch):
+    """The step's captures and their value, stamina, insects left and strikes (the tongue going out past the
+    threshold and back; a strike that caught nothing is a miss), then its reward terms: one line per term of
+    the state's REWARD record, weighted by its P.w_<term> (a new term: its HuntConfig field w_<term>, its line
+    here; REWARD, PARAMS, the sum and the info keys follow)."""
+    q, pos, alive, tip = env.q, env.pos, env.alive, env.tip
+    caught = scratch.caught
+    K = alive.shape[0]
     if n_caught > 0 and s.captures == 0:
         s.first_capture_t = s.t + 1
     s.captures += n_caught
@@ -615,7 +623,6 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     for k in range(K):
         left += alive[k]
     s.left = left
-    # strikes: the tongue going out past the threshold and back; a strike that caught nothing is a miss
     miss = False
     out = q[6] > P.strike_threshold
     if out and not s.strike:
@@ -627,8 +634,6 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
         miss = not s.strike_caught
         s.strike = 0
     s.t += 1
-    # rewards: one line per term of the state's REWARD record, weighted by its P.w_<term> (a new term: its
-    # HuntConfig field w_<term>, its line here; REWARD, PARAMS, the sum and the info keys follow)
     rew = s.rew
     phi_new = _potential(pos, alive, tip)
     rew.reward_capture = P.w_capture * v_caught
@@ -637,6 +642,33 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
     rew.reward_miss = -P.w_miss if miss else 0.0
     s.reward = _total_reward(rew, P.sparse)
     s.phi = phi_new
+
+
+@numba.njit(cache=True)
+def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
+    """One env's control period (see `step`): the physics (`_drive`), the world's motion after it
+    (`_world_moves`), the step's tally and reward (`_tally`), the observation (`_observe`). Returns a
+    creature-kernel status."""
+    caught, T = scratch.caught, scratch.T
+    K = noise.shape[0]
+    # work on contiguous copies: numba types record fields as any-layout arrays, which cost more in the
+    # hot loops; they are written back at the end
+    env = Env(s.q.copy(), s.qd.copy(), s.pos.copy(), s.vel.copy(), s.alive.copy(), s.tip.copy(), s.debris.copy())
+    q, qd, pos, vel, alive, tip, debris = env
+    for i in range(N):
+        if not math.isfinite(action[i]):
+            return CK.NONFINITE
+    for k in range(K):
+        caught[k] = False
+        scratch.taken[k] = False
+    status, n_caught, n_taken, e_step = _drive(s, env, action, P, lim, body, scratch)
+    if status != CK.OK:
+        return status
+    gen.fk(q, body, T)
+    for i in range(3):
+        tip[i] = T[i, 3]
+    _world_moves(s, env, noise, P, n_taken, scratch)
+    _tally(s, env, P, n_caught, e_step, scratch)
     _observe(s, env, P, lim, body, noise, obs, scratch)
     s.q[:], s.qd[:], s.pos[:], s.vel[:], s.alive[:], s.tip[:], s.debris[:] = q, qd, pos, vel, alive, tip, debris
     _write_stats(s)
