@@ -31,7 +31,7 @@ from envs.hunt.config import HuntConfig
 from envs.hunt.introspect import episode_limit, hunt_batch, true_states
 from envs.world import eye_positions, head_position, project
 
-from .planner import KEEP_TOLERANCE, ORDERS, plan_targets
+from .planner import KEEP_TOLERANCE, ORDERS, make_plan, plan_targets
 from .servo import APPROACH, ServoController, ServoGains
 
 __all__ = ["ORDERS", "OracleAgent", "episode_limit", "hunt_batch", "oracle_config", "oracle_gains", "plan_targets",
@@ -148,9 +148,9 @@ class OracleAgent(ServoController):
         half_width, leave = self._world
         target = np.empty(B, dtype=np.int64)
         value = S["value"].astype(np.float64)
+        plan = make_plan(self.order, self.plan_speed, self.plan_overhead, KEEP_TOLERANCE, half_width, leave, self.dt)
         plan_targets(pos, vel, alive, value, head, remaining.astype(np.float64), self.target, self.mode == APPROACH,
-                     ORDERS.index(self.order), self.plan_speed, self.plan_overhead, KEEP_TOLERANCE,
-                     half_width, leave, self.dt, target)
+                     plan, target)
         self.target = target
         idx = np.arange(B)
         has = target >= 0

@@ -9,6 +9,8 @@ oracle plans on the true state (`agents.oracle`), the servo's planned orders on 
 
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numba
 import numpy as np
 
@@ -19,6 +21,17 @@ PLAN_SPEED = 0.6  # m/s: the body's speed (the servo caps it at 0.65 m/s, and it
 PLAN_OVERHEAD = 0.1  # s per catch: the strike
 MAX_EXACT_ORDER = 6  # live insects up to which ``order="best"`` tries every order (6! = 720)
 KEEP_TOLERANCE = 0.1  # s: the current target is kept while its order is within this of the best one
+# the planner's constants, one record: the order (its index in ORDERS), the model body's speed (m/s) and its
+# overhead per catch (s), the tolerance within which the current target is kept (s), the arena's half width
+# (m), whether insects leave it there, and the control period (s) (a leaving insect is lost at a step's end)
+Plan = namedtuple("Plan", ["order", "speed", "overhead", "keep", "half_width", "leave", "dt"])
+
+
+def make_plan(order: str, speed: float, overhead: float, keep: float, half_width: float, leave: bool,
+              dt: float) -> Plan:
+    """A `Plan` with one numba type whatever the caller's number types (one compiled planner)."""
+    return Plan(ORDERS.index(order), float(speed), float(overhead), float(keep), float(half_width), bool(leave),
+                float(dt))
 
 
 @numba.njit(cache=True)
@@ -60,8 +73,9 @@ def _better(c1, m1, s1, c2, m2, s2):
 
 
 @numba.njit(cache=True)
-def _plan_one(pos, vel, alive, value, hx, hy, remaining, cur, keep, order, speed, overhead, half_width, leave, dt):
+def _plan_one(pos, vel, alive, value, hx, hy, remaining, cur, plan):
     """One env's target slot (or -1): see the module doc."""
+    order, speed, overhead, keep, half_width, leave, dt = plan
     K = alive.shape[0]
     idx = np.empty(K, dtype=np.int64)
     n = 0
@@ -156,15 +170,13 @@ def _plan_one(pos, vel, alive, value, hx, hy, remaining, cur, keep, order, speed
 
 
 @numba.njit(cache=True)
-def plan_targets(pos, vel, alive, value, head, remaining, current, replan, order, speed, overhead, keep, half_width,
-                 leave, dt, out):
+def plan_targets(pos, vel, alive, value, head, remaining, current, replan, plan, out):
     """Each env's target slot out (B,) (-1: none), replanned where ``replan`` (B,), else kept while alive.
     pos, vel (B, K, 3), alive (B, K), value (B, K) each insect's worth (order "best" maximizes the value
-    caught), head (B, 3), remaining (B,) s left in the episode."""
+    caught), head (B, 3), remaining (B,) s left in the episode; ``plan`` the planner's constants (`Plan`)."""
     for b in range(pos.shape[0]):
         cur = current[b]
         if not replan[b] and cur >= 0 and alive[b, cur]:
             out[b] = cur
         else:
-            out[b] = _plan_one(pos[b], vel[b], alive[b], value[b], head[b, 0], head[b, 1], remaining[b], cur, keep,
-                               order, speed, overhead, half_width, leave, dt)
+            out[b] = _plan_one(pos[b], vel[b], alive[b], value[b], head[b, 0], head[b, 1], remaining[b], cur, plan)

@@ -42,7 +42,7 @@ from envs.hunt.layout import N_DOF
 from envs.world import eye_positions, head_position, triangulate
 from envs.world.optics import stereo_depth, stereo_point_sigma
 
-from .planner import ORDERS, PLAN_OVERHEAD, PLAN_SPEED, plan_targets
+from .planner import PLAN_OVERHEAD, PLAN_SPEED, make_plan, plan_targets
 from .tracking import IMMTracker, InsectTracker
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "servo.yaml"
@@ -372,15 +372,15 @@ class VisualServoAgent(ServoController):
         cur = np.asarray(self.target, dtype=np.int64)
         out = np.empty(self.n_envs, dtype=np.int64)
         if self.target_order == "value":
-            order = ORDERS.index("best")
+            order = "best"
             value = prey_value_estimate(np.hypot(x[..., 3], x[..., 4]), self.config)
         else:
-            order = ORDERS.index("earliest_exit")
+            order = "earliest_exit"
             value = np.ones(alive.shape)
+        plan = make_plan(order, PLAN_SPEED, PLAN_OVERHEAD, 0.0, w.arena_half_width, w.boundary == "leave", self.dt)
         plan_targets(np.ascontiguousarray(x[..., :3]), np.ascontiguousarray(x[..., 3:]), alive,
                      np.ascontiguousarray(value), np.ascontiguousarray(head, dtype=np.float64),
-                     remaining.astype(np.float64), cur, self.mode == APPROACH, order, PLAN_SPEED, PLAN_OVERHEAD,
-                     0.0, w.arena_half_width, w.boundary == "leave", self.dt, out)
+                     remaining.astype(np.float64), cur, self.mode == APPROACH, plan, out)
         idx = np.arange(self.n_envs)
         cur_ok = (cur >= 0) & tr.active[idx, np.maximum(cur, 0)]
         self.target = np.where(self.mode == APPROACH, out, np.where(cur_ok, cur, -1))

@@ -10,7 +10,7 @@ import pytest
 
 import envs  # noqa: F401  (registers the ids)
 from agents import OracleAgent
-from agents.planner import ORDERS, _better, plan_targets
+from agents.planner import _better, make_plan, plan_targets
 from agents.servo import prey_value_estimate
 from envs.hunt import HuntConfig
 from envs.hunt.scenarios import tier_params
@@ -153,8 +153,8 @@ def test_the_best_order_trades_a_near_small_insect_for_a_far_valuable_one():
     head = np.zeros((1, 3))
     out = np.empty(1, dtype=np.int64)
     # 0.8 s: time for one catch only (0.27 s for the near one, 0.6 s for the far one, 1.03 s for both)
-    args = (head, np.array([0.8]), np.array([-1]), np.array([True]), ORDERS.index("best"), 0.6, 0.1, 0.0, 0.5,
-            True, 0.02, out)
+    args = (head, np.array([0.8]), np.array([-1]), np.array([True]), make_plan("best", 0.6, 0.1, 0.0, 0.5, True, 0.02),
+            out)
     plan_targets(pos, vel, alive, np.ones((1, 2)), *args)
     assert out[0] == 0  # worth the same: the near one
     plan_targets(pos, vel, alive, np.array([[1.0, 5.0]]), *args)

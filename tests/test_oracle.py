@@ -15,7 +15,7 @@ import envs  # noqa: F401
 import evaluate
 from agents import OracleAgent, VisualServoAgent
 from agents.oracle import oracle_config, oracle_gains
-from agents.planner import ORDERS, PLAN_OVERHEAD, PLAN_SPEED, plan_targets
+from agents.planner import ORDERS, PLAN_OVERHEAD, PLAN_SPEED, make_plan, plan_targets
 from agents.servo import ServoGains
 from envs.hunt import HuntingEnv, HuntingVectorEnv
 from envs.hunt.introspect import true_states
@@ -98,13 +98,13 @@ def test_the_planner_targets_the_insect_about_to_leave_unless_told_nearest():
     for order in ORDERS:
         out = np.empty(1, np.int64)
         plan_targets(pos, vel, alive, np.ones((1, 8)), head, np.array([20.0]), np.array([-1]), np.array([True]),
-                     ORDERS.index(order), 0.6, 0.1, 0.1, 0.5, True, 0.02, out)
+                     make_plan(order, 0.6, 0.1, 0.1, 0.5, True, 0.02), out)
         chosen[order] = int(out[0])
     assert chosen == {"best": 1, "earliest_exit": 1, "nearest": 0}
     # in a closed arena nothing leaves: the best order takes the near one first
     out = np.empty(1, np.int64)
-    plan_targets(pos, vel, alive, np.ones((1, 8)), head, np.array([20.0]), np.array([-1]), np.array([True]), 0,
-                 0.6, 0.1, 0.1, 0.5, False, 0.02, out)
+    plan_targets(pos, vel, alive, np.ones((1, 8)), head, np.array([20.0]), np.array([-1]), np.array([True]),
+                 make_plan("best", 0.6, 0.1, 0.1, 0.5, False, 0.02), out)
     assert out[0] == 0
 
 
