@@ -167,13 +167,13 @@ def headline_rows(results: dict[str, Any], planned: dict[tuple[str, str, str], i
             algo, configuration = COLUMNS[column]
             learned = _learned_row(rows, id_, algo, configuration)
             cell = _learned_cell(learned, planned.get((algo, configuration, id_), 0))
-            older = None if learned is not None else next(
-                (v for v in range(version - 1, 0, -1) if _learned_row(rows, env_id(tier, v), algo, configuration)),
-                None)
-            if older is not None:  # no run on this version yet: the older version's, marked, and never the best
-                text, _ = _learned_cell(_learned_row(rows, env_id(tier, older), algo, configuration), 0)
-                fig, _ = _norm(_learned_row(rows, env_id(tier, older), algo, configuration))
-                cell = (text.replace("{v}", f"{fig:.3f}") + f" (v{older})", None)
+            older = [] if learned is not None else [
+                (v, r) for v in range(version - 1, 0, -1)
+                if (r := _learned_row(rows, env_id(tier, v), algo, configuration)) is not None]
+            if older:  # no run on this version yet: the newest older version's, marked, and never the best
+                v, row = older[0]
+                text, fig = _learned_cell(row, 0)
+                cell = (text.replace("{v}", f"{fig:.3f}") + f" (v{v})", None)
             cells.append(cell)
         values = [round(v, 3) for _, v in cells if v is not None]
         best = max(values) if len(values) > 1 and values.count(max(values)) == 1 else None

@@ -25,6 +25,7 @@ from .layout import N_DOF
 # (the pixels mode's 64x64 eye images, 32 KB an env, are the largest); past it, a named error, not a MemoryError
 MAX_NUM_ENVS = 65536
 
+
 class HuntingVectorEnv(VectorEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50, "autoreset_mode": AutoresetMode.NEXT_STEP}
 
