@@ -20,6 +20,7 @@ import gymnasium as gym
 import numpy as np
 
 import envs  # noqa: F401  (registers the ids)
+from envs.hunt.introspect import hunt_batch
 from envs.hunt.scenarios import SCENARIOS, env_id
 from pipeline.agent_specs import BEST_CLASSICAL, make_agent, parse_agents
 from pipeline.atomic import write_text_atomic
@@ -32,7 +33,7 @@ def stall_counts(tier: str, agent: str, episodes: int, seed: int = 10000) -> dic
     (a name `parse_agents` reads, or "random")."""
     id_ = env_id(tier, 2)
     env = gym.make_vec(id_, num_envs=episodes, vectorization_mode="vector_entry_point")
-    S = env.unwrapped._batch.S
+    S = hunt_batch(env)[1].S
     (spec,) = parse_agents(agent)
     policy = make_agent(spec, env, seed, id_)
     obs, _ = env.reset(seed=seed)
