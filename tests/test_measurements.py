@@ -12,7 +12,7 @@ import envs  # noqa: F401
 from envs.hunt import HuntingEnv, layout
 from envs.hunt.layout import EYES, MEAS_FRAMES, N_DOF, SLOT_MEASUREMENT, meas_frame_size, obs_size
 from envs.world import eye_positions, head_position, project
-from envs.world.measure import measure_eyes_one, measure_one
+from envs.world.measure import EyeSight, Scene, Sight, measure_eyes_one, measure_one
 from envs.world.optics import eye_record
 
 MODE = {"obs_mode": "measurements"}
@@ -227,8 +227,8 @@ def test_measure_eyes_one_measures_what_measure_one_does(wavy):
         for fn in (measure_one, measure_eyes_one):
             uv, dist, vis, front = np.empty((K, 4)), np.empty((K, 2)), np.empty(K, bool), np.empty(K, bool)
             eye_uv, eye_vis = np.empty((K, 4)), np.empty((K, 2), np.uint8)
-            extra = (eye_uv, eye_vis) if fn is measure_eyes_one else ()
-            fn(eyes, pts, alive, noise, cam, surf, leaves, canopy, uv, vis, dist, front, *extra)
+            extra = (EyeSight(eye_uv, eye_vis),) if fn is measure_eyes_one else ()
+            fn(eyes, pts, alive, noise, cam, Scene(surf, leaves, canopy), Sight(uv, vis, dist, front), *extra)
             outs.append((uv, vis, dist, front))
         for x, y in zip(*outs, strict=True):
             np.testing.assert_array_equal(x, y)

@@ -1,5 +1,6 @@
 """The package layout keeps its promises: hunters (agents/) never reach into the pipeline, and a servo-only
-evaluation loads neither torch nor SB3 nor mujoco."""
+evaluation loads neither torch nor SB3 nor mujoco; the import graph has no
+circles and no upward edges; the world's and the hunters' kernels take records, not long argument lists."""
 
 import re
 import subprocess
@@ -94,3 +95,28 @@ def test_no_package_imports_one_above_it():
         rank = PACKAGES.index(name.split(".")[0])
         above = sorted(e for e in edges if PACKAGES.index(e.split(".")[0]) > rank)
         assert not above, (name, above)
+
+
+MAX_KERNEL_PARAMETERS = 11  # a kernel wanting more takes a record (`Scene`, `Sight`, `Plan`, a numpy record)
+
+
+def kernel_signatures(folders: tuple[str, ...]) -> dict[str, int]:
+    """Parameters of every numba kernel (a function decorated with numba's jit) under the folders."""
+    import ast
+
+    out = {}
+    for folder in folders:
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.FunctionDef) and any("jit" in ast.unparse(d) for d in node.decorator_list):
+                    a = node.args
+                    out[f"{path.relative_to(ROOT)}:{node.name}"] = len(a.posonlyargs) + len(a.args) + len(a.kwonlyargs)
+    return out
+
+
+def test_world_and_hunter_kernels_take_records_not_long_lists():
+    sizes = kernel_signatures(("envs/world", "envs/hunt", "agents"))
+    assert len(sizes) > 40 and sizes["envs/world/measure.py:measure_one"] == 7  # scene and sight as records
+    assert sizes["envs/world/optics.py:project_eye"] == 9 and sizes["agents/planner.py:plan_targets"] == 10
+    long = {k: v for k, v in sizes.items() if v > MAX_KERNEL_PARAMETERS}
+    assert not long, long

@@ -29,7 +29,7 @@ from envs.world.current import CURRENT_ROWS, current_now
 from envs.world.debris import drift_debris
 from envs.world.insects import EVADE_NOISE, FLIGHT, Insects, capture_segment, evade_one, flight_record, move_one
 from envs.world.leaves import leaves_now
-from envs.world.measure import EYE_RECORD, eye_record, flow_one, measure_eyes_one, measure_one
+from envs.world.measure import EYE_RECORD, EyeSight, Scene, Sight, eye_record, flow_one, measure_eyes_one, measure_one
 from envs.world.optics import place_eyes, stereo_point
 from envs.world.params import MAX_CANOPY, MAX_LEAVES, N_WAVES
 from envs.world.reach import head_one
@@ -257,13 +257,14 @@ def _remember(s, head, pos, alive, lag, slot, scratch):
 
 
 @numba.njit(cache=True)
-def _measure(eyes, pos, alive, noise, cam, surf, leaves, canopy, s, mode, scratch):
-    """The eyes' measurement into s.uv, vis, dist (and, measurements mode, each eye's own detections)."""
+def _measure(eyes, pos, alive, noise, cam, scene, s, mode, scratch):
+    """The eyes' measurement of the `Scene` into s.uv, vis, dist (and, measurements mode, each eye's own
+    detections)."""
+    out = Sight(s.uv, s.vis, s.dist, scratch.front)
     if mode == OBS_MEASUREMENTS:
-        measure_eyes_one(eyes, pos, alive, noise, cam, surf, leaves, canopy, s.uv, s.vis, s.dist, scratch.front,
-                         scratch.eye_uv, scratch.eye_vis)
+        measure_eyes_one(eyes, pos, alive, noise, cam, scene, out, EyeSight(scratch.eye_uv, scratch.eye_vis))
     else:
-        measure_one(eyes, pos, alive, noise, cam, surf, leaves, canopy, s.uv, s.vis, s.dist, scratch.front)
+        measure_one(eyes, pos, alive, noise, cam, scene, out)
 
 
 @numba.njit(cache=True, inline="always")
@@ -298,12 +299,12 @@ def _look(s, env, P, body, noise, scratch):
     leaves = scratch.leaves  # (0, 2) without leaves
     if leaves.shape[0] > 0:
         leaves_now(s.leaf, s.leaf_drift, seen_t * P.control_dt, leaves)
-    canopy = s.canopy[:P.n_canopy]  # (0, 2) under an open sky
+    scene = Scene(surf, leaves, s.canopy[:P.n_canopy])  # canopy (0, 2) under an open sky
     mode = P.obs_mode
     if P.lag > 0:
-        _measure(eyes, scratch.seen_pos, scratch.seen_alive, noise, cam, surf, leaves, canopy, s, mode, scratch)
+        _measure(eyes, scratch.seen_pos, scratch.seen_alive, noise, cam, scene, s, mode, scratch)
     else:
-        _measure(eyes, pos, shown, noise, cam, surf, leaves, canopy, s, mode, scratch)
+        _measure(eyes, pos, shown, noise, cam, scene, s, mode, scratch)
     if s.t > 0:
         flow_one(uv_old, vis_old, uv, vis, 1.0 / P.control_dt, flow)
     else:  # a fresh episode has no previous frame

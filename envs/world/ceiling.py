@@ -201,11 +201,13 @@ def _paths(pos0, vel0, idx, steps, F, noise):
 
 
 @numba.njit(cache=True)
-def _box(start, velo, g, i, sub, h, reach, head_z, slo, shi, half_y, grow, out):
-    """Insect i's catch box at grid point g (time g h; g >= 1), x restricted to the slice [slo, shi] of
-    offsets from the insect; out = (xlo, xhi, ylo, yhi). False if the slice lies outside the box. Its x half
-    width grows by ``grow`` (m: a grid interval's drift), so a slice the box held at some instant of the
-    interval before g is never empty at g."""
+def _box(start, velo, g, i, slo, shi, grow, P, out):
+    """Insect i's catch box at grid point g (time g h, h = P.dt / P.substeps; g >= 1), x restricted to the
+    slice [slo, shi] of offsets from the insect; out = (xlo, xhi, ylo, yhi). False if the slice lies outside
+    the box. Its x half width grows by ``grow`` (m: a grid interval's drift, as each caller rounds it), so a
+    slice the box held at some instant of the interval before g is never empty at g."""
+    sub, reach, head_z, half_y = P.substeps, P.reach, P.head_z, P.half_y
+    h = P.dt / sub
     k = (g - 1) // sub  # the control period (0-based) whose piece of path holds grid point g
     s = (g - k * sub) * h  # time into that period, in (0, dt]
     x = start[k, i, 0] + velo[k, i, 0] * s
@@ -228,14 +230,14 @@ def _box(start, velo, g, i, sub, h, reach, head_z, slo, shi, half_y, grow, out):
 def _earliest(src, g0, first, start, velo, end_g, i, slo, shi, P, box):
     """Earliest grid point g >= g0 at which the head, somewhere in the box ``src`` at g0 (a point for the
     first leg, from rest at g0 = 0), can be in insect i's slice [slo, shi]; NEVER if not before it is lost."""
-    speed, accel, reach, half_y, head_z = P.speed, P.accel, P.reach, P.half_y, P.head_z
+    speed, accel = P.speed, P.accel
     sub = P.substeps
     h = P.dt / sub
     drift, jump, slack = P.drift, P.jump, P.slack
     step_max = speed * h + drift * h + jump  # most the gap can close per grid point
     g = max(g0, 1)
     while g <= end_g:
-        if not _box(start, velo, g, i, sub, h, reach, head_z, slo, shi, half_y, drift * h, box):
+        if not _box(start, velo, g, i, slo, shi, drift * h, P, box):
             g += 1
             continue
         gx = max(0.0, box[0] - src[1], src[0] - box[1])
@@ -345,8 +347,8 @@ def _bound_one(pos0, vel0, alive0, value0, head0, P, F, noise, out, vout):
                     continue
                 best = max(best, count)
                 best_value = max(best_value, set_value)
-                _box(start, velo, g0, j, sub, P.dt / sub, reach, P.head_z, -reach + b * width,
-                     -reach + (b + 1) * width, P.half_y, P.drift * P.dt / sub, src)
+                _box(start, velo, g0, j, -reach + b * width, -reach + (b + 1) * width, P.drift * P.dt / sub, P,
+                     src)
                 for i in range(n):
                     if (S >> i) & 1:
                         continue

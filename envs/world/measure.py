@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections import namedtuple
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -11,6 +12,7 @@ import numpy as np
 from .insects import InsectState
 from .optics import (  # noqa: F401  (re-exported)
     EYE_RECORD,
+    Scene,
     eye_positions,
     eye_record,
     leaves_batch,
@@ -19,6 +21,13 @@ from .optics import (  # noqa: F401  (re-exported)
     surface_batch,
 )
 from .params import EyeParams, WorldParams
+
+
+# One env's measurement as the kernels write it: uv (K, 4) px, vis (K,), dist (K, 2) m and front (K,) as in
+# `StereoMeasurement` (front: in front of both eyes and hidden from neither, `project_one`)
+Sight = namedtuple("Sight", ["uv", "vis", "dist", "front"])
+# what each eye sees on its own (`measure_eyes_one`): uv (K, 4) px its measured pixels, vis (K, 2) uint8
+EyeSight = namedtuple("EyeSight", ["uv", "vis"])
 
 
 class StereoMeasurement(NamedTuple):
@@ -38,13 +47,12 @@ def _measured(px, noise, quantize):
 
 
 @numba.njit(cache=True)
-def measure_one(eyes, pts, alive, noise, cam, surf, leaves, canopy, uv, vis, dist, front):
-    """One env's measurement: projection, additive pixel noise (K, 4), quantization, visibility.
-
-    ``cam`` is an `EYE_RECORD`, ``surf`` the surface now, ``leaves`` the leaves now and ``canopy`` the
-    foliage overhead (`envs.world.optics.project_one`)."""
+def measure_one(eyes, pts, alive, noise, cam, scene, out):
+    """One env's measurement into the `Sight` ``out``: projection, additive pixel noise (K, 4), quantization,
+    visibility. ``cam`` is an `EYE_RECORD`, ``scene`` a `Scene` (`envs.world.optics.project_one`)."""
     quantize, size = cam.quantize, cam.resolution
-    project_one(eyes, pts, alive, cam, surf, leaves, canopy, uv, dist, front)
+    uv, vis, dist, front = out
+    project_one(eyes, pts, alive, cam, scene, uv, dist, front)
     for k in range(pts.shape[0]):
         ok = alive[k] and front[k]
         for j in range(4):
@@ -58,13 +66,15 @@ def measure_one(eyes, pts, alive, noise, cam, surf, leaves, canopy, uv, vis, dis
 
 
 @numba.njit(cache=True)
-def measure_eyes_one(eyes, pts, alive, noise, cam, surf, leaves, canopy, uv, vis, dist, front, eye_uv, eye_vis):
-    """`measure_one` (the same uv, vis, dist and front, bit for bit), and what each eye sees on its own:
-    eye_uv (K, 4) px the measured pixels (noise, quantization) before the both-eye test, eye_vis (K, 2)
+def measure_eyes_one(eyes, pts, alive, noise, cam, scene, out, each):
+    """`measure_one` (the same ``out``, bit for bit), and what each eye sees on its own, the `EyeSight`
+    ``each``: uv (K, 4) px the measured pixels (noise, quantization) before the both-eye test, vis (K, 2)
     uint8: eye e sees insect k (alive, in front of eye e, its pixel inside eye e's image; 0 pixels where
-    not). Only the ``measurements`` observation reads eye_uv, eye_vis: an insect one eye sees is a detection
-    of that eye, whether or not the other sees it."""
+    not). Only the ``measurements`` observation reads ``each``: an insect one eye sees is a detection of that
+    eye, whether or not the other sees it."""
     quantize, size = cam.quantize, cam.resolution
+    uv, vis, dist, front = out
+    eye_uv, eye_vis = each
     d = np.empty(5)
     for k in range(pts.shape[0]):
         front[k] = False
@@ -80,7 +90,7 @@ def measure_eyes_one(eyes, pts, alive, noise, cam, surf, leaves, canopy, uv, vis
             continue
         both = True
         for e in range(2):
-            seen = project_eye(eyes, e, pts, k, cam, surf, leaves, canopy, uv, dist, d)
+            seen = project_eye(eyes, e, pts, k, cam, scene, uv, dist, d)
             both = both and seen
             for j in range(2 * e, 2 * e + 2):
                 x = _measured(uv[k, j], noise[k, j], quantize)
@@ -97,10 +107,14 @@ def measure_eyes_one(eyes, pts, alive, noise, cam, surf, leaves, canopy, uv, vis
 
 
 @numba.njit(cache=True, parallel=True)
-def _measure_batch(eyes, pts, alive, noise, cam, surf, leaves, canopy, uv, vis, dist, front):
+def _measure_batch(eyes, pts, alive, noise, cam, scene, out):
+    """`measure_one` over a batch: ``scene`` a `Scene` and ``out`` a `Sight` of batched arrays (env b's at
+    index b)."""
+    surf, leaves, canopy = scene
+    uv, vis, dist, front = out
     for b in numba.prange(pts.shape[0]):  # cam[0] inside the loop: numba's parfors pass no record across
-        measure_one(eyes[b], pts[b], alive[b], noise[b], cam[0], surf[b], leaves[b], canopy[b], uv[b], vis[b],
-                    dist[b], front[b])
+        measure_one(eyes[b], pts[b], alive[b], noise[b], cam[0], Scene(surf[b], leaves[b], canopy[b]),
+                    Sight(uv[b], vis[b], dist[b], front[b]))
 
 
 def pixel_noise(rng: np.random.Generator | Sequence[np.random.Generator], shape: tuple[int, ...],
@@ -146,8 +160,8 @@ def measure(rng: np.random.Generator | Sequence[np.random.Generator], head: np.n
     dist = np.empty((B, K, 2))
     front = np.empty((B, K), dtype=np.bool_)
     pos = np.ascontiguousarray(insects.pos, dtype=np.float64)
-    _measure_batch(eyes, pos, np.ascontiguousarray(insects.alive), noise, eye_record(world, eye), surf, lv, cn, uv,
-                   vis, dist, front)
+    _measure_batch(eyes, pos, np.ascontiguousarray(insects.alive), noise, eye_record(world, eye), Scene(surf, lv, cn),
+                   Sight(uv, vis, dist, front))
     return StereoMeasurement(uv, vis, dist, eyes)
 
 

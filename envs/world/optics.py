@@ -19,6 +19,7 @@ what that costs away from the axis.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numba
 import numpy as np
@@ -32,6 +33,11 @@ from .surface import N_WAVES, tilt_ray
 
 FLAT = np.zeros((0, 4))  # the flat surface as a "surface now" (`envs.world.surface`)
 BARE = np.zeros((0, 2))  # no leaves as "leaves now" (`envs.world.leaves`)
+
+# What the eyes look through and past, one record for the kernels: the water surface now (N, 4;
+# `envs.world.surface`, (0, 4) flat), the floating leaves now (n, 2; `envs.world.leaves`, (0, 2) none) and
+# the foliage overhead (m, 2; `envs.world.canopy`, (0, 2) an open sky)
+Scene = namedtuple("Scene", ["surface", "leaves", "canopy"])
 
 
 def snell_window_half_angle(n: float) -> float:
@@ -159,10 +165,9 @@ def apparent_ray(ex, ey, ez, px, py, pz, n, refract, surf, out):
 
 
 @numba.njit(cache=True)
-def project_one(eyes, pts, alive, cam, surf, leaves, canopy, uv, dist, front):
+def project_one(eyes, pts, alive, cam, scene, uv, dist, front):
     """One env: pixels (uL, vL, uR, vR) of its K insects. eyes (2, 3), pts (K, 3), alive (K,), cam an
-    `EYE_RECORD`, surf the surface now (`apparent_ray`), leaves the leaves now (n, 2; `envs.world.leaves`),
-    canopy the foliage overhead (m, 2; `envs.world.canopy`).
+    `EYE_RECORD`, scene a `Scene` (the surface, the leaves and the foliage now).
 
     Writes uv (K, 4) px, dist (K, 2) apparent distances (m) and front (K,) (in front of both eyes, and
     hidden from neither by a leaf; an eye's pixel is 0 where it does not see the insect).
@@ -179,19 +184,20 @@ def project_one(eyes, pts, alive, cam, surf, leaves, canopy, uv, dist, front):
             continue
         ok = True
         for e in range(2):
-            ok = project_eye(eyes, e, pts, k, cam, surf, leaves, canopy, uv, dist, d) and ok
+            ok = project_eye(eyes, e, pts, k, cam, scene, uv, dist, d) and ok
         front[k] = ok
 
 
 @numba.njit(cache=True)
-def project_eye(eyes, e, pts, k, cam, surf, leaves, canopy, uv, dist, d):
+def project_eye(eyes, e, pts, k, cam, scene, uv, dist, d):
     """Eye e alone (0 left, 1 right) on insect k: its pixel (uv[k, 2e], uv[k, 2e + 1]) and apparent distance
-    dist[k, e], as `project_one` writes them, through the surface now ``surf`` past the ``leaves`` now, against
-    the sky or the ``canopy``; d (5,) scratch. Returns whether k is in front of eye e, within its sight, no leaf
+    dist[k, e], as `project_one` writes them, through the `Scene`'s surface now past its leaves now, against
+    the sky or its canopy; d (5,) scratch. Returns whether k is in front of eye e, within its sight, no leaf
     hides it and no foliage is behind it (its pixel is 0 otherwise)."""
     n, refract, f, c = cam.n_water, cam.refraction, cam.focal_px, cam.centre
+    leaves, canopy = scene.leaves, scene.canopy
     dist[k, e] = apparent_ray(eyes[e, 0], eyes[e, 1], eyes[e, 2], pts[k, 0], pts[k, 1], pts[k, 2], n, refract,
-                              surf, d)
+                              scene.surface, d)
     far = cam.sight_range > 0.0 and dist[k, e] > cam.sight_range
     if d[2] > 1e-9 and not far and not (leaves.shape[0] > 0 and under_leaf(leaves, cam.leaf_radius, d[3], d[4])) \
             and not (canopy.shape[0] > 0 and against_canopy(canopy, cam.canopy_radius, cam.canopy_height, pts[k, 0],
@@ -205,11 +211,13 @@ def project_eye(eyes, e, pts, k, cam, surf, leaves, canopy, uv, dist, d):
 
 
 @numba.njit(cache=True, parallel=True)
-def stereo_project(eyes, pts, alive, cams, surf, leaves, canopy, uv, dist, front):
+def stereo_project(eyes, pts, alive, cams, scene, uv, dist, front):
     """`project_one` over a batch: eyes (B, 2, 3), pts (B, K, 3), alive (B, K), cams the (1,) `EYE_RECORD`,
-    surf (B, N, 4) each env's surface now, leaves (B, n, 2) its leaves now, canopy (B, m, 2) its foliage."""
+    scene a `Scene` of each env's surface now (B, N, 4), leaves now (B, n, 2) and foliage (B, m, 2)."""
+    surf, leaves, canopy = scene
     for b in numba.prange(pts.shape[0]):  # cams[0] inside: a record captured by a parallel loop fails to lower
-        project_one(eyes[b], pts[b], alive[b], cams[0], surf[b], leaves[b], canopy[b], uv[b], dist[b], front[b])
+        project_one(eyes[b], pts[b], alive[b], cams[0], Scene(surf[b], leaves[b], canopy[b]), uv[b], dist[b],
+                    front[b])
 
 
 def surface_batch(surface: np.ndarray | None, B: int) -> np.ndarray:
@@ -252,8 +260,8 @@ def project(eyes: np.ndarray, points: np.ndarray, alive: np.ndarray, world: Worl
     uv = np.empty((B, K, 4))
     dist = np.empty((B, K, 2))
     front = np.empty((B, K), dtype=np.bool_)
-    stereo_project(eyes, points, np.ascontiguousarray(alive, dtype=np.bool_), eye_record(world, eye), surf, lv,
-                   cn, uv, dist, front)
+    stereo_project(eyes, points, np.ascontiguousarray(alive, dtype=np.bool_), eye_record(world, eye),
+                   Scene(surf, lv, cn), uv, dist, front)
     return uv, dist, front
 
 
