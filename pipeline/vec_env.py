@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from agents.errors import ConfigError
@@ -16,14 +17,19 @@ from .hyperparams import normalize_kwargs
 
 def make_vec_env(env_id: str, n_envs: int, seed: int, normalize: bool, stats: str | Path | None = None,
                  training: bool = True, **env_kwargs: Any):
-    """VecNormalize(VecMonitor(EnvTimer(HuntSB3VecEnv))) for ``env_id``; ``stats`` loads saved normalization
-    (EnvTimer counts the seconds spent stepping the env, for the training profile)."""
+    """VecNormalize(VecMonitor(EnvTimer(HuntSB3VecEnv))) for ``env_id``: its registered keywords (the tier and
+    the version's physics: `envs.hunt.scenarios.VERSIONS`) and time limit, then ``env_kwargs`` over them;
+    ``stats`` loads saved normalization (EnvTimer counts the seconds spent stepping the env, for the training
+    profile)."""
     if env_id not in TIER_OF:
         raise ConfigError(f"unknown env id {env_id!r}; choose one of {sorted(TIER_OF)}")
-    tier = TIER_OF[env_id]
     from .train_callbacks import EnvTimer
 
-    venv = VecMonitor(EnvTimer(HuntSB3VecEnv(n_envs, scenario=tier, seed=seed, **env_kwargs)),
+    spec = gym.spec(env_id)
+    kwargs = {**spec.kwargs, **env_kwargs}
+    scenario = kwargs.pop("scenario")
+    sb3 = HuntSB3VecEnv(n_envs, scenario=scenario, max_episode_steps=spec.max_episode_steps, seed=seed, **kwargs)
+    venv = VecMonitor(EnvTimer(sb3),
                       info_keywords=("captures", "insects_spawned", "energy", "first_capture_step", "value_caught",
                                      "value_spawned", "debris_taken"))
     if stats is not None and Path(stats).is_file():

@@ -58,3 +58,24 @@ def test_the_env_counts_the_interval_it_hands_to_rk4():
     assert state["physics"]["steps"] - steps < 100
     env.reset(seed=CASE["seed"] + 1)
     assert env.unwrapped.state["physics"]["fallbacks"] == 0  # a reset clears the episode's counters
+
+
+HOLDS = json.loads((Path(__file__).parent / "data" / "stall_rk4_holds_v1.json").read_text())
+
+
+def test_an_interval_whose_holds_chatter_is_rescued_not_an_error():
+    """Five coordinates rest on their limits (tests/data/stall_rk4_holds_v1.json: a deterministic PPO policy's
+    state in a training run's evaluation on standard); every RK4 step finds a lift-off 3e-4 of the way in and
+    is cut there, 100,000 times. The interval used to end in STALLED; past MAX_STEPS its holds are kept to
+    its end (RK4_HELD), and the state is the converged one: the same as at 80 and 200 substeps and as ROSW's."""
+    m = CreatureModel(gym.make(HOLDS["env"]).unwrapped.config.creature)
+    q, qd, tau = (np.array([float.fromhex(x) for x in HOLDS[k]]) for k in ("q", "qd", "tau"))
+    ends = {}
+    for name, kw in (("rk4", {}), ("rk4_200", {"n_substeps": 200}), ("rosw", {"method": "rosw", "tol": 1e-4})):
+        stats = np.zeros(4)
+        ends[name], _ = m.step(q, qd, tau, dt=0.02, **{"method": "rk4", **kw}, stats=stats)
+        if name == "rk4":
+            assert K.MAX_STEPS < stats[0] < K.MAX_STEPS + 100  # the crawl, then a few held steps
+    for name in ("rk4", "rosw"):
+        assert np.linalg.norm(m.tip_position(ends[name]) - m.tip_position(ends["rk4_200"])) < 1e-9  # m
+    assert np.all((m.q_lower <= ends["rk4"]) & (ends["rk4"] <= m.q_upper))

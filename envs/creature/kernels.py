@@ -26,7 +26,7 @@ W_ROWS = gen.W_ROWS  # rows of the water array w: buoyancy, linear drag, quadrat
 # generated kernels read (the table's PARAMETERS, damping, arm, w (W_ROWS, N_MASSES)), then the joint limits
 BODY = np.dtype([*gen.BODY_FIELDS, ("q_lower", "f8", (N,)), ("q_upper", "f8", (N,))])
 OK, NONFINITE, SINGULAR, STALLED = 0, 1, 2, 3
-MAX_STEPS = 100_000  # integrator steps per call before it reports STALLED (never met in the tests)
+MAX_STEPS = 100_000  # integrator steps in one interval before its rescue (`carry_on`); twice this: STALLED
 # ROSW steps in one interval after which RK4 finishes it (`carry_on`): a v2 control period takes 2-20 steps;
 # one that took this many was crawling at H_MIN, 1e-9 s a step, at a moment its error estimate cannot resolve
 STALL_STEPS = 2000
@@ -262,6 +262,9 @@ H_MIN = 1e-9  # s: the shortest step an event or a lift-off may cut a step down 
 # Integrators (`advance`'s ``method``): RK4, v1's classical RK4 in fixed steps; ROSW, v2's ROS34PW2 with its
 # embedded error estimate, the step chosen per env so the estimate stays within ``tol``.
 RK4, ROSW = 0, 1
+# RK4 whose held coordinates stay held to the interval's end (no lift-off inside it): the rescue of an interval
+# that still crawls after MAX_STEPS steps (`carry_on`), where it used to stop with STALLED
+RK4_HELD = 2
 
 
 def _rosw_tableau():
@@ -590,6 +593,9 @@ def advance(q, v, tau, body, water, limits, h, work, method, tol):
     interval with work.meta[0] = 0.0.
     """
     lo, hi = body.q_lower, body.q_upper
+    held_on = method == RK4_HELD  # RK4 without lift-off inside the step
+    if held_on:
+        method = RK4
     k0, q0, v0, q1, v1, v_end = work.k0, work.q0, work.v0, work.q1, work.v1, work.v_end
     a, au0, au1, lock, first, meta = work.a, work.au0, work.au1, work.lock, work.first, work.meta
     lifted = False
@@ -634,7 +640,7 @@ def advance(q, v, tau, body, water, limits, h, work, method, tol):
             break
         if not locked_accel(q0, v0, tau, body, water, work.flow, lock, k0):
             return SINGULAR, 0.0
-    if limits:
+    if limits and not held_on:
         # lift-off inside the step: a held coordinate whose push (the acceleration without holds) turns
         # inward during the step is released where it turns (linear in time between the step's ends), so
         # the step is retaken to that time and the next one starts free
@@ -726,11 +732,16 @@ def _cut_dense(work, h, frac) -> bool:
 def carry_on(steps, method, h, stats):
     """(method, h, stalled) to go on with after ``steps`` steps of an interval, h RK4's step: ROSW that has
     taken STALL_STEPS hands the rest of the interval to RK4 steps of RK4_FALLBACK_STEP (counted in
-    stats[3]); past MAX_STEPS of either, the interval has stalled (an error, never a hang)."""
-    if steps == STALL_STEPS and method != RK4:
+    stats[3]); an interval still going past MAX_STEPS steps (RK4 too crawls: several coordinates held at
+    their limits whose holds and lift-offs chatter, each step cut to a lift-off a fraction into it) goes on
+    in RK4_HELD steps, its holds kept to its end; past 2 MAX_STEPS it has stalled (an error, never a hang).
+    Every interval that finished before the rescue existed finishes in the same steps."""
+    if steps == STALL_STEPS and method == ROSW:
         stats[3] += 1.0
         return RK4, RK4_FALLBACK_STEP, False
-    return method, h, steps > MAX_STEPS
+    if steps > MAX_STEPS and method != RK4_HELD:
+        return RK4_HELD, h if method == RK4 else RK4_FALLBACK_STEP, False
+    return method, h, steps > 2 * MAX_STEPS
 
 
 @numba.njit(cache=True, inline="always")
@@ -797,7 +808,7 @@ def _integrate_chunk(Q, QD, TAU, body, water, limits, dt, n_sub, FLOW, method, t
         status = OK
         method_now, h_now = method, h  # this state's (a stalled ROSW interval goes on in RK4)
         while dt - t > 1e-9 * h_now:
-            h_try = min(h_now, dt - t) if method_now == RK4 else fit_step(work.meta[1], dt - t)
+            h_try = fit_step(work.meta[1], dt - t) if method_now == ROSW else min(h_now, dt - t)
             status, taken = advance(q, v, tau, rec, water, limits, h_try, work, method_now, tol)
             if status != OK:
                 break

@@ -284,7 +284,7 @@ class CreatureModel:
                     raise ValueError(f"{name} contains NaN or inf (batch index {idx})")
             raise ValueError(f"the state became NaN or inf while integrating (batch index {idx})")
         if status == K.STALLED:
-            raise ValueError(f"the integrator stalled (over {K.MAX_STEPS} steps) at batch index {idx} "
+            raise ValueError(f"the integrator stalled (over {2 * K.MAX_STEPS} steps) at batch index {idx} "
                              f"(q = {Q[idx].tolist()}, qd = {QD[idx].tolist()}, tau = {TAU[idx].tolist()})")
         raise ValueError(
             f"mass matrix D(q) is singular at batch index {idx} (q = {Q[idx].tolist()}); the report's "

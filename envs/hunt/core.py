@@ -468,7 +468,7 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
         tip_a[i] = T[i, 3]
     steps = 0
     while duration - t > 1e-9 * h:
-        h_try = min(h, duration - t) if method == CK.RK4 else CK.fit_step(work.meta[1], duration - t)
+        h_try = CK.fit_step(work.meta[1], duration - t) if method == CK.ROSW else min(h, duration - t)
         status, taken = CK.advance(q, qd, tau, body, water, True, h_try, work, method, P.integrator_tol)
         if status != CK.OK:
             return status, n, n_taken
