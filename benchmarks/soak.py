@@ -5,10 +5,14 @@ and bang-bang torques), a `HuntingVectorEnv` of 1024 envs at the latest version 
 in all (default 10^7 each), resetting at the tier's time limit, after an uncounted warm-up of one whole
 episode and its reset: every observation, reward and physics value (q, qd, the insects' positions and
 velocities) is checked finite at every counted step; the resident memory is read after the first counted
-tenth and at the end; steps/s is timed over the first tenth (less its first step) and the last tenth.
-Writes results/soak.json (or ``--out``).
+tenth and at the end. Speed is timed per tenth of the counted steps as CPU time per env step (this
+process's CPU time, all threads: what another job on the machine, or a pause, does not change) and as wall
+steps/s; the case is *steady* when its last tenth costs no more CPU per step than 1.1 x the dearest of the
+first nine (a leak or a growing table would make the last tenth the dearest of all, and by more than noise).
+Writes results/soak.json (or ``--out``) after every case; ``--resume`` keeps the cases already there that
+were run at the same steps, envs and version, so a long soak can be finished in parts.
 
-Run: `.venv/bin/python benchmarks/soak.py` (10^7 steps per case, 12 cases: about an hour on 2 cores);
+Run: `.venv/bin/python benchmarks/soak.py` (10^7 steps per case, 12 cases: about 3 hours on 2 cores);
 the short form in `make test` (tests/test_soak.py) soaks 10^5 steps of 64 envs.
 """
 
@@ -33,6 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 TIERS = ("easy", "standard", "hard", "leaves", "current", "debris")
 POLICIES = ("random", "bang")
 N_ENVS = 1024
+STEADY_MARGIN = 1.1  # the last tenth may cost up to this times the dearest earlier tenth's CPU per step
 
 
 def rss_bytes() -> int:
@@ -53,16 +58,18 @@ def soak(tier: str, policy: str, steps: int, n_envs: int = N_ENVS, seed: int = 0
         env.step(rng.uniform(-1, 1, (n_envs, N_DOF)))
     batches = max(10, -(-steps // n_envs))
     tenth = max(1, batches // 10)
-    times = np.zeros(batches)
+    wall = np.zeros(batches)
+    cpu = np.zeros(batches)
     warm_rss = None
     episodes = 0
     for i in range(batches):
         a = rng.uniform(-1, 1, (n_envs, N_DOF))
         if policy == "bang":
             a = np.sign(a)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         obs, reward, terminated, truncated, _ = env.step(a)
-        times[i] = time.perf_counter() - t
+        cpu[i] = time.process_time() - c
+        wall[i] = time.perf_counter() - t
         S = env._batch.S
         finite = (np.isfinite(obs).all() and np.isfinite(reward).all() and np.isfinite(S["q"]).all()
                   and np.isfinite(S["qd"]).all() and np.isfinite(S["pos"]).all() and np.isfinite(S["vel"]).all())
@@ -71,14 +78,18 @@ def soak(tier: str, policy: str, steps: int, n_envs: int = N_ENVS, seed: int = 0
         if i == tenth - 1:
             warm_rss = rss_bytes()
     end_rss = rss_bytes()
-    first = times[1:tenth + 1].sum() if tenth > 1 else times[1]
-    first_steps = n_envs * (tenth if tenth > 1 else 1)
-    last = times[-tenth:].sum()
-    return {"tier": tier, "policy": policy, "env_steps": batches * n_envs, "episodes": episodes,
+    # ten tenths (the last takes the remainder); the first counted step is dropped from the first tenth
+    bounds = [1] + [k * tenth for k in range(1, 10)] + [batches]
+    cpu_us = [1e6 * cpu[a:b].sum() / ((b - a) * n_envs) for a, b in zip(bounds[:-1], bounds[1:])]
+    wall_rate = [(b - a) * n_envs / wall[a:b].sum() for a, b in zip(bounds[:-1], bounds[1:])]
+    return {"tier": tier, "policy": policy, "env_steps": batches * n_envs, "n_envs": n_envs,
+            "version": LATEST_VERSION, "episodes": episodes,
             "rss_after_warmup_mb": warm_rss / 2**20, "rss_end_mb": end_rss / 2**20,
-            "rss_growth": (end_rss - warm_rss) / warm_rss, "steps_per_s_first_tenth": first_steps / first,
-            "steps_per_s_last_tenth": tenth * n_envs / last, "finite": True}
-
+            "rss_growth": (end_rss - warm_rss) / warm_rss,
+            "cpu_us_per_step_by_tenth": cpu_us, "steps_per_s_by_tenth": wall_rate,
+            "steps_per_s_first_tenth": wall_rate[0], "steps_per_s_last_tenth": wall_rate[-1],
+            "steady": bool(cpu_us[-1] <= STEADY_MARGIN * max(cpu_us[:-1])),
+            "wall_s": float(wall.sum()), "finite": True}
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -86,20 +97,33 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tiers", default=",".join(TIERS))
     ap.add_argument("--envs", type=int, default=N_ENVS, help="envs in the vector env (default 1024)")
     ap.add_argument("--out", default=str(ROOT / "results" / "soak.json"))
+    ap.add_argument("--resume", action="store_true", help="keep the cases already in --out run at these "
+                    "steps, envs and version, and run only the others")
     args = ap.parse_args(argv)
+    for name in ("steps", "envs"):
+        if getattr(args, name) < 1:
+            ap.error(f"--{name} must be >= 1")
+    out = Path(args.out)
+    kept = {}
+    if args.resume and out.exists():
+        for c in json.loads(out.read_text())["cases"]:
+            if (c.get("version") == LATEST_VERSION and c.get("n_envs") == args.envs
+                    and c["env_steps"] == max(10, -(-args.steps // args.envs)) * args.envs):
+                kept[c["tier"], c["policy"]] = c
     cases = []
     print(f"{'tier':9s} {'policy':7s} {'env steps':>11s} {'episodes':>9s} {'RSS MB':>8s} {'growth':>8s} "
-          f"{'first k/s':>9s} {'last k/s':>9s}")
+          f"{'CPU us/step first':>17s} {'last':>6s} {'steady':>6s}")
     for tier in args.tiers.split(","):
         for policy in POLICIES:
-            c = soak(tier, policy, args.steps, args.envs)
+            c = kept.get((tier, policy)) or soak(tier, policy, args.steps, args.envs)
             cases.append(c)
+            us = c["cpu_us_per_step_by_tenth"]
             print(f"{tier:9s} {policy:7s} {c['env_steps']:11,d} {c['episodes']:9,d} {c['rss_end_mb']:8.1f} "
-                  f"{100 * c['rss_growth']:7.2f}% {c['steps_per_s_first_tenth'] / 1e3:9.1f} "
-                  f"{c['steps_per_s_last_tenth'] / 1e3:9.1f}", flush=True)
-    result = {"date": date.today().isoformat(), "machine": f"{platform.machine()}, {numba.config.NUMBA_NUM_THREADS} "
-              f"cores", "version": LATEST_VERSION, "n_envs": args.envs, "cases": cases}
-    Path(args.out).write_text(json.dumps(result, indent=1) + "\n")
+                  f"{100 * c['rss_growth']:7.2f}% {us[0]:17.1f} {us[-1]:6.1f} {str(c['steady']):>6s}", flush=True)
+            result = {"date": date.today().isoformat(), "machine": f"{platform.machine()}, "
+                      f"{numba.config.NUMBA_NUM_THREADS} cores", "version": LATEST_VERSION, "n_envs": args.envs,
+                      "steps_per_case": args.steps, "cases": cases}
+            out.write_text(json.dumps(result, indent=1) + "\n")
     print(f"wrote {args.out}")
     return 0
 

@@ -87,3 +87,11 @@ def test_the_stall_figures_are_stall_rate_json():
             f"{leaves['episodes']} episodes: {leaves['evaluations_per_env_step']:.1f} evaluations") in doc
     assert f"canopy ({canopy['fallbacks']} in {canopy['episodes_with_a_fallback']}: " \
            f"{canopy['evaluations_per_env_step']:.1f})" in doc
+
+
+def test_the_long_soak_cases_are_whole_and_finite():
+    long = json.loads((ROOT / "results" / "soak_long.json").read_text())
+    assert long["steps_per_case"] == 10**7 and long["cases"]
+    for c in long["cases"]:
+        assert c["finite"] and c["env_steps"] >= 10**7 and c["rss_growth"] < 0.01
+        assert len(c["cpu_us_per_step_by_tenth"]) == 10 and c["steady"] in (True, False)
