@@ -4,9 +4,9 @@ Two faults of numba (0.68) met here, both when one kernel is compiled for two re
 measurements mode's state record is a type of its own, and so is each ``max_insects``):
 
 * **Symbol names.** numba names a record type in a compiled symbol by a per-process counter
-  (`numba.core.types.Record.mangling_args`, numba issue 7654), and a function by another counter. A kernel
+  (`numba.core.types.Record.mangling_args`, numba/numba#7654 on GitHub), and a function by another counter. A kernel
   compiled for the features record in one process and for the measurements record in another can get the
-  same symbol; a process that loads both from the cache links both calls to one body (numba issue 10486).
+  same symbol; a process that loads both from the cache links both calls to one body (numba/numba#10486 on GitHub).
   CI saw it: after any features env, a measurements env's step ran the features record's ``observe``, whose
   history is empty, and wrote its observation at the other modes' offsets, without an error. Here a record
   type's symbol comes from its layout (a hash of its name, which lists every field, offset and size).
