@@ -80,8 +80,8 @@ def soak(tier: str, policy: str, steps: int, n_envs: int = N_ENVS, seed: int = 0
     end_rss = rss_bytes()
     # ten tenths (the last takes the remainder); the first counted step is dropped from the first tenth
     bounds = [1] + [k * tenth for k in range(1, 10)] + [batches]
-    cpu_us = [1e6 * cpu[a:b].sum() / ((b - a) * n_envs) for a, b in zip(bounds[:-1], bounds[1:])]
-    wall_rate = [(b - a) * n_envs / wall[a:b].sum() for a, b in zip(bounds[:-1], bounds[1:])]
+    cpu_us = [1e6 * cpu[a:b].sum() / ((b - a) * n_envs) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+    wall_rate = [(b - a) * n_envs / wall[a:b].sum() for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
     return {"tier": tier, "policy": policy, "env_steps": batches * n_envs, "n_envs": n_envs,
             "version": LATEST_VERSION, "episodes": episodes,
             "rss_after_warmup_mb": warm_rss / 2**20, "rss_end_mb": end_rss / 2**20,

@@ -22,7 +22,6 @@ from .optics import (  # noqa: F401  (re-exported)
 )
 from .params import EyeParams, WorldParams
 
-
 # One env's measurement as the kernels write it: uv (K, 4) px, vis (K,), dist (K, 2) m and front (K,) as in
 # `StereoMeasurement` (front: in front of both eyes and hidden from neither, `project_one`)
 Sight = namedtuple("Sight", ["uv", "vis", "dist", "front"])
