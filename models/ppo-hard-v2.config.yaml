@@ -1,6 +1,6 @@
 algo: ppo
 env: AmphibianHuntHard-v2
-seed: 0
+seed: 4
 timesteps: 3000000
 config_file: configs/ppo.yaml
 hyperparams:

@@ -1,6 +1,6 @@
 algo: ppo
 env: AmphibianHunt-v2
-seed: 2
+seed: 1
 timesteps: 1000000
 config_file: configs/ppo.yaml
 hyperparams:
