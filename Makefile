@@ -4,9 +4,9 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-# `make run`: PPO on AmphibianHunt-v2, the standard tier (TIMESTEPS env steps: at the default, 3 min 24 s of
-# training on 2 cores, 3.4k steps/s, 2026-12-25), then its evaluation against the servo, random and the
-# committed reference models on 200 held-out episodes (4 min 7 s in all).
+# `make run`: PPO on AmphibianHunt-v2, the standard tier (TIMESTEPS env steps), then its evaluation against the
+# servo, random and the committed reference models on 200 held-out episodes: 3 min 8 s to 4 min 29 s on 2
+# cores over 5 training seeds (2026-12-25, results/make_run.json, benchmarks/make_run_seeds.py).
 TIMESTEPS ?= 600000
 EPISODES ?= 200
 RUN_DIR ?= runs/make-run

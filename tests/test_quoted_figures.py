@@ -95,3 +95,30 @@ def test_the_long_soak_cases_are_whole_and_finite():
     for c in long["cases"]:
         assert c["finite"] and c["env_steps"] >= 10**7 and c["rss_growth"] < 0.01
         assert len(c["cpu_us_per_step_by_tenth"]) == 10 and c["steady"] in (True, False)
+
+
+def _make_run_line() -> str:
+    """README's `make run` sentence as `benchmarks/make_run_seeds.py`'s results file gives it."""
+    r = json.loads((ROOT / "results" / "make_run.json").read_text())
+    seeds = r["seeds"]
+
+    def span(values, fmt):
+        lo, hi = min(values), max(values)
+        return fmt(lo) if fmt(lo) == fmt(hi) else f"{fmt(lo)}-{fmt(hi)}"
+
+    def minutes(s):
+        return f"{int(s // 60)} min {round(s % 60):d} s"
+
+    walls = [c["wall_s"] for c in seeds]
+    rates = [c["profile"]["env_steps_per_s"] for c in seeds]
+    within = sum(c["within"] for c in seeds)
+    return (f"`make run` took {minutes(min(walls))} to {minutes(max(walls))} on 2 cores over {len(seeds)} training "
+            f"seeds ({r['machine'].split(',')[0]}, {r['date']}, `results/make_run.json`): PPO at "
+            f"{span(rates, lambda x: f'{x / 1e3:.1f}k')} env steps/s caught "
+            f"{span([c['ppo_capture_rate'] for c in seeds], lambda x: f'{x:.3f}')}, the servo "
+            f"{seeds[0]['servo_capture_rate']:.3f}; {within} of {len(seeds)} seeds within {r['within']} of it.")
+
+
+def test_the_make_run_sentence_is_make_run_json():
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert _make_run_line() in readme
