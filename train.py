@@ -175,6 +175,16 @@ def thread_settings(torch_threads: int | None) -> dict[str, int]:
             "numba_layer": os.environ.get("NUMBA_THREADING_LAYER", "default")}
 
 
+_INTERRUPTED: list[int] = []  # Ctrl-C seen before training started (even where Python swallowed it)
+
+
+def _interrupt(*_: object) -> None:
+    """SIGINT before training: KeyboardInterrupt, remembered, since one raised inside an import's cleanup
+    callback is printed as "Exception ignored" and lost, and the run would go on."""
+    _INTERRUPTED.append(1)
+    raise KeyboardInterrupt
+
+
 def _terminated(*_: object) -> None:
     print("train.py: terminated (SIGTERM) before training started", file=sys.stderr)
     raise SystemExit(143)
@@ -203,6 +213,8 @@ def main(argv: list[str] | None = None) -> int:
             cfg, run_dir = resolve(args)
             set_numba_layer(int(cfg["hyperparams"].get("n_envs", 1)))
             cfg["threads"] = thread_settings(args.threads or (cfg.get("threads") or {}).get("torch"))
+            if _INTERRUPTED:  # a Ctrl-C that an import swallowed
+                raise KeyboardInterrupt
             return train(cfg, run_dir, args.resume, progress=not args.no_progress)
     except ConfigError as exc:
         return _fail(str(exc))
@@ -219,7 +231,7 @@ if __name__ == "__main__":
     # Ctrl-C stops it even when started with SIGINT ignored (nohup, a background job, some CI), and SIGTERM
     # (kill, a scheduler) ends it like Ctrl-C with a checkpoint but exit code 143; before training starts
     # either one ends it with one line, no traceback from the middle of an import
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGINT, _interrupt)
     signal.signal(signal.SIGTERM, _terminated)
     try:
         sys.exit(main())
