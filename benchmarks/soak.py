@@ -46,6 +46,11 @@ def rss_bytes() -> int:
         return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 
+def batches_of(steps: int, n_envs: int) -> int:
+    """Vector steps a case takes: ``steps`` env steps rounded up to whole batches, at least ten (one a tenth)."""
+    return max(10, -(-steps // n_envs))
+
+
 def soak(tier: str, policy: str, steps: int, n_envs: int = N_ENVS, seed: int = 0) -> dict:
     """One case's figures (module doc); raises AssertionError at the first non-finite value."""
     limit = SCENARIOS[tier]["max_episode_steps"]
@@ -56,7 +61,7 @@ def soak(tier: str, policy: str, steps: int, n_envs: int = N_ENVS, seed: int = 0
     # buffer the autoreset needs exists (their memory is not growth)
     for _ in range(limit + 2):
         env.step(rng.uniform(-1, 1, (n_envs, N_DOF)))
-    batches = max(10, -(-steps // n_envs))
+    batches = batches_of(steps, n_envs)
     tenth = max(1, batches // 10)
     wall = np.zeros(batches)
     cpu = np.zeros(batches)
@@ -108,7 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.resume and out.exists():
         for c in json.loads(out.read_text())["cases"]:
             if (c.get("version") == LATEST_VERSION and c.get("n_envs") == args.envs
-                    and c["env_steps"] == max(10, -(-args.steps // args.envs)) * args.envs):
+                    and c["env_steps"] == batches_of(args.steps, args.envs) * args.envs):
                 kept[c["tier"], c["policy"]] = c
     cases = []
     print(f"{'tier':9s} {'policy':7s} {'env steps':>11s} {'episodes':>9s} {'RSS MB':>8s} {'growth':>8s} "
