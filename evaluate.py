@@ -176,10 +176,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--robustness-runs", type=int, default=None, metavar="N",
                     help="robustness curves from each configuration's first N runs by seed (default: all)")
     ap.add_argument("--eval-cache", default=None, metavar="DIR",
-                    help="with --benchmark: reuse the evaluations stored here and store the new ones (default "
+                    help="reuse the evaluations stored here and store the new ones (default "
                          "runs/eval_cache; keyed by the agent's files, the code of envs/, agents/ and the "
                          "evaluation, the package versions, the env id and kwargs, the episodes)")
-    ap.add_argument("--no-eval-cache", action="store_true", help="with --benchmark: evaluate everything anew")
+    ap.add_argument("--no-eval-cache", action="store_true", help="evaluate everything anew")
     ap.add_argument("--records", default=None, metavar="DIR",
                     help="with --benchmark: the run records to read and write (default OUT/runs: results/runs)")
     ap.add_argument("--export-models", default=None, metavar="DIR",
@@ -193,7 +193,6 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     from agents.errors import ConfigError
     from pipeline.agent_specs import parse_agents
-    from pipeline.evaluation import evaluate_agent
     from pipeline.hyperparams import check_env_kwargs, parse_env_kwargs
     from pipeline.report import headline_table, write_report, write_video
 
@@ -209,9 +208,7 @@ def main(argv: list[str] | None = None) -> int:
         given = {"--robustness": args.robustness is not None, "--export-models": args.export_models is not None,
                  "--robustness-episodes": args.robustness_episodes is not None,
                  "--robustness-runs": args.robustness_runs is not None, "--verify-seed": args.verify_seed is not None,
-                 "--export-min-seeds": args.export_min_seeds is not None,
-                 "--eval-cache": args.eval_cache is not None, "--no-eval-cache": args.no_eval_cache,
-                 "--records": args.records is not None}
+                 "--export-min-seeds": args.export_min_seeds is not None, "--records": args.records is not None}
         if args.benchmark is None and any(given.values()):
             raise ConfigError(f"{next(k for k, v in given.items() if v)} only applies with --benchmark")
         for flag in ("--robustness-episodes", "--robustness-runs"):
@@ -238,8 +235,10 @@ def main(argv: list[str] | None = None) -> int:
                                   "--verify-seed, --eval-cache, --no-eval-cache and --records")
             return evaluate_benchmark_cli(args)
         if args.sweep is not None:
-            if args.video or args.env_kwargs:
-                raise ConfigError(f"{'--video' if args.video else '--env-kwargs'} does not apply with --sweep")
+            for flag, on in (("--video", args.video), ("--env-kwargs", args.env_kwargs),
+                             ("--eval-cache", args.eval_cache is not None), ("--no-eval-cache", args.no_eval_cache)):
+                if on:
+                    raise ConfigError(f"{flag} does not apply with --sweep")
             return evaluate_sweep_cli(args)
         specs = parse_agents(args.agents if args.agents is not None else "servo,random")
         env_ids = _env_ids(args.env) or ["AmphibianHunt-v2"]
@@ -249,7 +248,10 @@ def main(argv: list[str] | None = None) -> int:
         env_kwargs = parse_env_kwargs(args.env_kwargs, env_ids[0])
         for e in env_ids[1:]:  # the same settings must fit every env evaluated
             check_env_kwargs(env_kwargs, e)
-        rows = [evaluate_agent(s, e, episodes, seed, env_kwargs, progress=not args.no_progress)
+        from pipeline.eval_cache import DEFAULT_DIR, evaluate_cached
+
+        cache = None if args.no_eval_cache else Path(args.eval_cache or DEFAULT_DIR)
+        rows = [evaluate_cached(s, e, episodes, seed, env_kwargs, cache_dir=cache, progress=not args.no_progress)
                 for e in env_ids for s in specs]
         out.mkdir(parents=True, exist_ok=True)
         videos = [write_video(s, env_ids[0], seed, out, env_kwargs) for s in specs] if args.video else []

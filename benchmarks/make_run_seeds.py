@@ -7,7 +7,10 @@ Each seed runs the two commands `make run` runs, read from `make -n run` (so the
 Makefile), with ``--seed`` added to the training and its own run and report folders under
 ``runs/make-run-seeds/``. Run it on an otherwise idle machine: the wall-clock figures are the point. Each seed
 starts once the 1-minute load has fallen to half the cores (as on a machine a user has just sat down at), and
-its record keeps the load it started at and the threads train.py chose.
+its record keeps the load it started at and the threads train.py chose. The evaluations share one cache
+(``RUNS/eval_cache``), emptied first: the first seed evaluates every row, as a fresh clone's first `make run`
+does, and the later ones take the servo's, random's and the reference model's rows from it, as a user's
+later `make run` does; each record counts the rows it evaluated.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import json
 import os
 import platform
 import shlex
+import shutil
 import subprocess
 import sys
 import time
@@ -33,15 +37,16 @@ from train import machine_busy  # noqa: E402  (the load rule train.py picks its 
 WITHIN = 0.02  # PPO's capture rate may trail the servo's by at most this (`make run`'s promise)
 
 
-def make_run_commands(run_dir: Path, out: Path) -> tuple[list[str], list[str]]:
-    """The training and evaluation commands of `make run`, with this run dir and report folder."""
+def make_run_commands(run_dir: Path, out: Path, cache: Path) -> tuple[list[str], list[str]]:
+    """The training and evaluation commands of `make run`, with this run dir, report folder and evaluation
+    cache."""
     text = subprocess.run(["make", "-n", "-s", "run", f"RUN_DIR={run_dir}"], cwd=ROOT, capture_output=True,
                           text=True, check=True).stdout
     joined = text.replace("\\\n", " ")
     train = next(shlex.split(line) for line in joined.splitlines() if " train.py " in line)
     evaluate = next(shlex.split(line) for line in joined.splitlines() if " evaluate.py " in line)
     evaluate[evaluate.index("--out") + 1] = str(out)
-    return train, evaluate
+    return train, [*evaluate, "--eval-cache", str(cache)]
 
 
 def settle(limit_s: float = 180.0) -> float:
@@ -54,12 +59,13 @@ def settle(limit_s: float = 180.0) -> float:
 
 
 def one_seed(seed: int, base: Path) -> dict:
-    run_dir, out = base / f"s{seed}", base / f"s{seed}-report"
-    train, evaluate = make_run_commands(run_dir, out)
+    run_dir, out, cache = base / f"s{seed}", base / f"s{seed}-report", base / "eval_cache"
+    train, evaluate = make_run_commands(run_dir, out, cache)
     load = settle()
     t0 = time.perf_counter()
     subprocess.run([*train, "--seed", str(seed), "--no-progress"], cwd=ROOT, check=True)
     t1 = time.perf_counter()
+    cached = set(cache.glob("*.json"))
     subprocess.run([*evaluate, "--no-progress"], cwd=ROOT, check=True)
     t2 = time.perf_counter()
     rows = {r["agent"]: r for r in json.loads((out / "report.json").read_text())["results"]}
@@ -69,6 +75,7 @@ def one_seed(seed: int, base: Path) -> dict:
     threads = (yaml.safe_load((run_dir / "config.yaml").read_text()) or {}).get("threads")
     return {"seed": seed, "load_at_start": round(load, 2), "threads": threads,
             "wall_s": t2 - t0, "train_wall_s": t1 - t0, "evaluate_wall_s": t2 - t1,
+            "rows_evaluated": len(set(cache.glob("*.json")) - cached), "rows": len(rows),
             "profile": profile, "ppo_capture_rate": ppo["capture_rate"], "ppo_ci95": ppo["capture_rate_ci95"],
             "servo_capture_rate": servo["capture_rate"],
             "within": bool(ppo["capture_rate"] >= servo["capture_rate"] - WITHIN)}
@@ -84,6 +91,7 @@ def main(argv: list[str] | None = None) -> int:
         seeds = [int(s) for s in args.seeds.split(",")]
     except ValueError:
         ap.error(f"--seeds must be comma-separated integers, got {args.seeds!r}")
+    shutil.rmtree(Path(args.runs) / "eval_cache", ignore_errors=True)  # the first seed: a fresh clone's
     cases = []
     for seed in seeds:
         c = one_seed(seed, Path(args.runs))

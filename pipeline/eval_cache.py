@@ -17,7 +17,8 @@ under a key of all of that:
   severity filled in, numbers as floats: the same world gives one key), the episode count and the first seed.
 
 One JSON file per row, named by the key's sha256, under the cache dir (``runs/eval_cache`` by default,
-outside git). ``--no-eval-cache`` evaluates everything anew.
+outside git), for `evaluate.py --benchmark` and ``--agents`` alike (`make run` evaluates only its new model
+the second time). ``--no-eval-cache`` evaluates everything anew.
 """
 
 from __future__ import annotations
@@ -122,11 +123,12 @@ def cache_key(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_kwargs
 
 
 def evaluate_cached(spec: AgentSpec, env_id: str, episodes: int, seed: int,
-                    env_kwargs: dict[str, Any] | None = None, cache_dir: Path | None = DEFAULT_DIR) -> dict[str, Any]:
+                    env_kwargs: dict[str, Any] | None = None, cache_dir: Path | None = DEFAULT_DIR,
+                    progress: bool = False) -> dict[str, Any]:
     """`pipeline.evaluation.evaluate_agent`'s row, from the cache when it holds this evaluation (then with
     this spec's name and model path), else evaluated and stored. ``cache_dir`` None: no cache."""
     if cache_dir is None:
-        return evaluate_agent(spec, env_id, episodes, seed, env_kwargs)
+        return evaluate_agent(spec, env_id, episodes, seed, env_kwargs, progress)
     path = Path(cache_dir) / f"{cache_key(spec, env_id, episodes, seed, env_kwargs)}.json"
     if path.is_file():
         try:
@@ -135,7 +137,7 @@ def evaluate_cached(spec: AgentSpec, env_id: str, episodes: int, seed: int,
             row = None
         if isinstance(row, dict) and row.get("env") == env_id and row.get("episodes") == episodes:
             return {**row, "agent": spec.name, "model": None if spec.path is None else str(spec.path)}
-    row = evaluate_agent(spec, env_id, episodes, seed, env_kwargs)
+    row = evaluate_agent(spec, env_id, episodes, seed, env_kwargs, progress)
     path.parent.mkdir(parents=True, exist_ok=True)
     write_text_atomic(path, json.dumps(row))  # whole or not at all, one temporary file per writer
     return row

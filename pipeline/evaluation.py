@@ -2,7 +2,8 @@
 
 An episode's capture rate is caught / spawned insects; a row averages it over episodes with a 95% bootstrap
 interval. Each agent plays the first episode of N envs seeded seed, seed+1, ... on the native vector env, so
-every agent meets the same insects, and a given seed gives the same report. Each row also carries the
+every agent meets the same insects, and a given seed gives the same report; an env whose episode ended is not
+stepped again. Each row also carries the
 reachability bound of those episodes (`envs.world.ceiling`: the fraction of their insects any agent could
 catch) and its normalized capture rate, capture rate / bound, with a paired bootstrap interval. The agents
 it plays are `pipeline.agent_specs`', the bounds `pipeline.bounds`', the reports of its rows
@@ -15,6 +16,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.vector import AutoresetMode
 
 import envs  # noqa: F401
 from agents.errors import ConfigError
@@ -41,7 +43,9 @@ def evaluate_agent(spec: AgentSpec, env_id: str, episodes: int, seed: int, env_k
         raise ConfigError("env kwargs: severity_levels is a training distribution; evaluate at one severity "
                           "(severity=...)")
     try:
-        env = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point", **kwargs)
+        # no autoreset: an env whose episode ended is not stepped again (only its first episode counts)
+        env = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point",
+                           autoreset_mode=AutoresetMode.DISABLED, **kwargs)
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"env kwargs {kwargs} for {env_id}: {exc}") from exc
     agent = make_agent(spec, env, seed, env_id)

@@ -152,7 +152,7 @@ def test_bad_benchmark_flags_are_one_line_errors_before_any_work(tmp_path, capsy
                           "--export-min-seeds must be >= 1"),
                          (["--benchmark", str(tmp_path), "--export-models", str(tmp_path / "file")],
                           "is a file, not a folder"),
-                         (["--no-eval-cache"], "--no-eval-cache only applies with --benchmark"),
+                         (["--sweep", str(tmp_path), "--no-eval-cache"], "--no-eval-cache does not apply with --sweep"),
                          (["--benchmark", str(tmp_path), "--eval-cache", "c", "--no-eval-cache"],
                           "--eval-cache and --no-eval-cache exclude each other"),
                          (["--benchmark", str(tmp_path), "--eval-cache", str(tmp_path / "file")],

@@ -243,6 +243,36 @@ def test_noisy_tier_vector_env_equals_single_envs():
         done = te | tr
 
 
+def test_without_autoreset_an_ended_env_is_left_as_it_ended_until_reset():
+    # the first episodes match next-step autoreset's step for step; then the ended envs wait, and only the
+    # two reset by hand step again
+    kw = dict(scenario="hard", max_episode_steps=10)
+    left = HuntingVectorEnv(4, autoreset_mode=gym.vector.AutoresetMode.DISABLED, **kw)
+    ref = HuntingVectorEnv(4, **kw)
+    np.testing.assert_array_equal(left.reset(seed=5)[0], ref.reset(seed=5)[0])
+    acts = np.random.default_rng(2).uniform(-1, 1, (16, 4, N_DOF))
+    for a in acts[:10]:
+        r1, r2 = left.step(a), ref.step(a)
+        for x, y in zip(r1[:4], r2[:4], strict=True):
+            np.testing.assert_array_equal(x, y)
+    assert r1[3].all()  # every env truncated at its tenth step
+    final, t = r1[0].copy(), left._batch.S["t"].copy()
+    for a in acts[10:13]:
+        obs, rew, te, tr, info = left.step(a)
+        np.testing.assert_array_equal(obs, final)  # not stepped: the same observation, the same clock
+        np.testing.assert_array_equal(left._batch.S["t"], t)
+        assert not (rew.any() or te.any() or tr.any())
+    mask = np.array([False, True, False, True])
+    obs, _ = left.reset(seed=[None, 9, None, 9], options={"reset_mask": mask})
+    fresh = HuntingVectorEnv(1, **kw).reset(seed=9)[0][0]
+    np.testing.assert_array_equal(obs[1], fresh)
+    obs, rew, te, tr, _ = left.step(acts[13])
+    assert (left._batch.S["t"] == [10, 1, 10, 1]).all()  # only the reset envs stepped
+    np.testing.assert_array_equal(obs[[0, 2]], final[[0, 2]])
+    with pytest.raises(ValueError, match="autoreset_mode must be one of"):
+        HuntingVectorEnv(2, autoreset_mode="never")
+
+
 def test_bad_input_names_the_problem():
     with pytest.raises(ValueError, match="unknown parameter 'speeed'"):
         HuntingEnv("easy", speeed=1.0)

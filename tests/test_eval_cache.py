@@ -82,6 +82,28 @@ def test_a_row_cut_short_is_evaluated_again(tmp_path):
     assert json.loads(path.read_text())["capture_rate"] == row["capture_rate"] == pytest.approx(1.0)
 
 
+def test_evaluate_agents_reuses_its_rows_and_no_eval_cache_plays_again(tmp_path, monkeypatch):
+    import evaluate
+
+    argv = ["--agents", "servo,random", "--env", "AmphibianHuntEasy-v2", "--episodes", "3", "--no-progress",
+            "--eval-cache", str(tmp_path / "cache"), "--out", str(tmp_path / "a")]
+    assert evaluate.main(argv) == 0
+    assert len(list((tmp_path / "cache").glob("*.json"))) == 2  # one row an agent
+    calls = []
+    real = ec.evaluate_agent
+
+    def counted(*args):
+        calls.append(args[0].name)
+        return real(*args)
+
+    monkeypatch.setattr(ec, "evaluate_agent", counted)
+    assert evaluate.main([*argv[:-1], str(tmp_path / "b")]) == 0
+    assert calls == []  # both rows from the cache, and the same report
+    assert (tmp_path / "a" / "report.json").read_text() == (tmp_path / "b" / "report.json").read_text()
+    assert evaluate.main([*argv[:7], "--no-eval-cache", "--out", str(tmp_path / "c")]) == 0
+    assert calls == ["servo", "random"]
+
+
 FILLER = """
 import json, sys
 sys.path.insert(0, {root!r})

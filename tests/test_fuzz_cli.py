@@ -143,10 +143,12 @@ def test_a_fuzzed_train_command_line_is_one_line_exit_2_or_accepted(data, paths,
 @given(data=st.data())
 def test_a_fuzzed_evaluate_command_line_is_one_line_exit_2_or_accepted(data, paths, monkeypatch):
     import pipeline.benchmark as benchmark
+    import pipeline.eval_cache as eval_cache
     import pipeline.evaluation as evaluation
     import pipeline.sweep_report as sweep_report
 
     monkeypatch.setattr(evaluation, "evaluate_agent", _accept)
+    monkeypatch.setattr(eval_cache, "evaluate_cached", _accept)  # (a cached row would skip evaluate_agent)
     monkeypatch.setattr(sweep_report, "evaluate_sweep", _accept)
     monkeypatch.setattr(benchmark, "build_results", _accept)
     argv = _argv(data, _flag_values(paths)["evaluate.py"])

@@ -61,6 +61,8 @@ class HuntBatch:
         self._episode_rng: list[dict | None] = [None] * n  # erratic flight: each Generator's state at reset
         self._noise_at = np.full(n, NOISE_BLOCK)  # next unused frame of each env's block
         self._all = np.arange(n)
+        self._every = np.ones(n, dtype=bool)
+        self._subset_noise = np.zeros((n, self.K, width if self._noise is not None else core.PIXEL_NOISE))
         self._status = np.zeros(n, dtype=np.int64)
         # views: (n,) REWARD, this step's reward terms, and (n,) STATS_RECORD, refreshed by every step and reset
         self.rew, self.stats = self.S["rew"], self.S["stats"]
@@ -174,21 +176,20 @@ class HuntBatch:
         """
         if active is None or active.all():
             noise = self._next_noise(self._all, rngs)
-            self._run(self.S, actions, noise, self.obs)
+            self._run(actions, noise, self._every)
             return
         idx = np.flatnonzero(active)
-        S, obs = self.S[idx], self.obs[idx]
-        noise = self._next_noise(idx, [rngs[i] for i in idx])
-        self._run(S, np.ascontiguousarray(actions[idx]), noise, obs)
-        self.S[idx], self.obs[idx] = S, obs
+        noise = self._subset_noise
+        noise[idx] = self._next_noise(idx, [rngs[i] for i in idx])  # the others' rows are not read
+        self._run(actions, noise, np.ascontiguousarray(active, dtype=bool))
 
-    def _run(self, S, actions, noise, obs) -> None:
-        status, b = core.step(S, actions, noise, self.P, self.body, obs, self._status[:len(S)])
+    def _run(self, actions, noise, active) -> None:
+        status, b = core.step(self.S, actions, noise, self.P, self.body, self.obs, self._status, active)
         if status == 0:
             return
         if not np.isfinite(actions[b]).all():
             raise ValueError(f"action contains NaN or inf (env {b}): {actions[b].tolist()}")
-        raise ValueError(f"physics failed in env {b} (status {status}): state q = {S[b]['q'].tolist()}")
+        raise ValueError(f"physics failed in env {b} (status {status}): state q = {self.S[b]['q'].tolist()}")
 
     # ------------------------------------------------------------------ views
     def terminated(self) -> np.ndarray:

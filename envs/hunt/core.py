@@ -677,15 +677,18 @@ def _step_one(s, action, noise, P, lim, body, obs, scratch) -> int:
 
 
 @numba.njit(cache=True)
-def _step_range(S, action, noise, P, body, obs, status):
-    """Step the envs of S (a batch or a chunk of one); status[b] gets each env's code. Returns the first
-    failing env, or -1."""
+def _step_range(S, action, noise, P, body, obs, status, active):
+    """Step the envs of S (a batch or a chunk of one) where ``active``; status[b] gets each env's code (OK for
+    an env not stepped). Returns the first failing env, or -1."""
     rec = body[0]
     prm = P[0]
     lim = _limits(prm, rec)
     scratch = _scratch(noise.shape[1], prm.n_leaves)
     first = -1
     for b in range(S.shape[0]):
+        if not active[b]:
+            status[b] = CK.OK
+            continue
         status[b] = _step_one(S[b], action[b], noise[b], prm, lim, rec, obs[b], scratch)
         if status[b] != CK.OK and first < 0:
             first = b
@@ -693,12 +696,12 @@ def _step_range(S, action, noise, P, body, obs, status):
 
 
 @numba.njit(cache=True, parallel=True)
-def _step_parallel(S, action, noise, P, body, obs, status, n_chunks):
+def _step_parallel(S, action, noise, P, body, obs, status, active, n_chunks):
     """`_step_range` on n_chunks chunks, each with its own scratch. Returns the first failing env, or -1."""
     B = S.shape[0]
     for c in numba.prange(n_chunks):
         lo, hi = c * B // n_chunks, (c + 1) * B // n_chunks
-        _step_range(S[lo:hi], action[lo:hi], noise[lo:hi], P, body, obs[lo:hi], status[lo:hi])
+        _step_range(S[lo:hi], action[lo:hi], noise[lo:hi], P, body, obs[lo:hi], status[lo:hi], active[lo:hi])
     for b in range(B):
         if status[b] != CK.OK:
             return b
@@ -706,22 +709,24 @@ def _step_parallel(S, action, noise, P, body, obs, status, n_chunks):
 
 
 def step(S: np.ndarray, action: np.ndarray, noise: np.ndarray, P: np.ndarray, body: np.ndarray,
-         obs: np.ndarray, status: np.ndarray) -> tuple[int, int]:
-    """Advance every env by one control period. Returns (status, env index) like the creature kernels.
+         obs: np.ndarray, status: np.ndarray, active: np.ndarray) -> tuple[int, int]:
+    """Advance the envs where ``active`` by one control period, in place (the others are left as they are:
+    their action and noise rows are not read). Returns (status, env index) like the creature kernels.
 
     S (B,) state records, action (B, N_DOF) in [-1, 1] (clipped; NaN/inf -> NONFINITE), noise (B, K, 4) px
     (B, K, 7 with erratic flight: then its last 3 columns are the flight's standard normals, `FLIGHT_NOISE`;
     B, K, 9 with evasion, `EVASIVE_WIDTH`: then 2 more for the escape direction),
     P the (1,) `PARAMS` record array, body the creature's (1,) `envs.creature.kernels.BODY` record array, obs
-    (B, obs_size) out, status (B,) int64 scratch; each env's reward terms go to its ``rew`` record, their sum
-    to its ``reward`` field. Large batches run in parallel chunks (each with its own scratch buffers); small
-    ones serially, where threads would cost more.
+    (B, obs_size) out, status (B,) int64 scratch, active (B,) bool; each env's reward terms go to its ``rew``
+    record, their sum to its ``reward`` field. Large batches run in parallel chunks (each with its own scratch
+    buffers); small ones serially, where threads would cost more. A mask, not a copy of the active envs'
+    records: a batch of 1024 holds 8 MB of them, copied out and back on every step some env sat out.
     """
     B = S.shape[0]
     if B >= PARALLEL_MIN_BATCH:
-        first = _step_parallel(S, action, noise, P, body, obs, status, min(B, 4 * numba.get_num_threads()))
+        first = _step_parallel(S, action, noise, P, body, obs, status, active, min(B, 4 * numba.get_num_threads()))
     else:
-        first = _step_range(S, action, noise, P, body, obs, status)
+        first = _step_range(S, action, noise, P, body, obs, status, active)
     return (CK.OK, -1) if first < 0 else (int(status[first]), int(first))
 
 

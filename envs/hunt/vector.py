@@ -4,7 +4,11 @@ It reproduces a `gymnasium.vector.SyncVectorEnv` of N `HuntingEnv` (each under i
 step for step: the same per-env seeding (seed + i), the same draws in the same order, and gymnasium 1.x's
 next-step autoreset (the step after an episode ends resets that env, returning reward 0). ``SAME_STEP``
 autoreset is available too (the SB3 adapter uses it); final observations then come in
-``info["final_obs"]`` / ``info["final_info"]``.
+``info["final_obs"]`` / ``info["final_info"]``. With ``DISABLED`` an env whose episode ended is left as it
+ended until ``reset(options={"reset_mask": ...})`` starts it anew: later steps do not step it (its
+observation stays its last, its reward is 0, terminated and truncated False), where SyncVectorEnv asserts
+that the caller reset it. An evaluation that wants each env's first episode steps only the envs still in
+theirs.
 """
 
 from __future__ import annotations
@@ -38,9 +42,11 @@ class HuntingVectorEnv(VectorEnv):
             raise ValueError(f"max_episode_steps must be an integer >= 1, got {max_episode_steps!r}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        mode = AutoresetMode(autoreset_mode)
-        if mode == AutoresetMode.DISABLED:
-            raise ValueError("autoreset_mode must be NEXT_STEP or SAME_STEP")
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            raise ValueError(f"autoreset_mode must be one of {[m.value for m in AutoresetMode]}, got "
+                             f"{autoreset_mode!r}") from None
         levels = kwargs.pop("severity_levels", None)
         if levels is not None:  # each episode at a severity drawn from these (`envs.hunt.levels`)
             from .levels import SeverityLevels
@@ -61,7 +67,7 @@ class HuntingVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._rngs = [seeding.np_random(None)[0] for _ in range(num_envs)]
-        self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._autoreset = np.zeros(num_envs, dtype=bool)  # ended: reset next step (NEXT_STEP) or left (DISABLED)
         self._was_reset = np.zeros(num_envs, dtype=bool)  # step() needs every env reset once
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
@@ -109,7 +115,10 @@ class HuntingVectorEnv(VectorEnv):
             raise gym.error.ResetNeeded(f"call reset() before step() (envs {np.flatnonzero(~self._was_reset).tolist()} "
                                         "were never reset)")
         reset_now = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
-        active = ~reset_now if reset_now is not None else np.ones(self.num_envs, dtype=bool)
+        if self.autoreset_mode == AutoresetMode.SAME_STEP:
+            active = np.ones(self.num_envs, dtype=bool)
+        else:  # NEXT_STEP: the ended envs are reset below instead; DISABLED: they are left as they ended
+            active = ~self._autoreset
         if active.any():
             self._batch.step(actions, self._rngs, active)
         terminated = self._batch.terminated() & active
@@ -123,6 +132,9 @@ class HuntingVectorEnv(VectorEnv):
                 idx = np.flatnonzero(reset_now)
                 self._batch.reset(idx, [self._rngs[i] for i in idx])
             self._autoreset = done
+            info = self._info(every)
+        elif self.autoreset_mode == AutoresetMode.DISABLED:
+            self._autoreset |= done
             info = self._info(every)
         else:  # same step: report the final observation and info, then reset
             info = self._info(every)
