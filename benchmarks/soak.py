@@ -38,10 +38,10 @@ TIERS = ("easy", "standard", "hard", "leaves", "current", "debris")
 POLICIES = ("random", "bang")
 N_ENVS = 1024
 STEADY_MARGIN = 1.1  # the last tenth may cost up to this times the dearest earlier tenth's CPU per step
-# 2: RSS read at every tenth, on the kernel that steps a subset of the envs in place (protocol 1's copied the
-# subset's 8 MB of records out and back, and the allocator kept one such copy for good: standard +3.8 %, once).
-# --resume runs the cases of another protocol again
-PROTOCOL = 2
+# 2: RSS read at every tenth; 3: on the kernel that steps a subset of the envs in place (before, the vector
+# env copied the subset's 8 MB of records out and back, and the allocator kept one such copy for good:
+# standard +3.8 %, once, in protocol 2). --resume runs the cases of another protocol again
+PROTOCOL = 3
 
 
 def rss_bytes() -> int:

@@ -20,7 +20,9 @@ from agents.policy import ALGO_NAMES, algo_class, read_yaml
 from envs.hunt.scenarios import TIER_OF
 
 ACTIVATION_NAMES = ("tanh", "relu", "elu")
-RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize")  # hyperparameters that are not SB3 arguments
+# hyperparameters that are not SB3 arguments; env_kwargs (the Zoo's too) are the env keywords a recipe trains with
+RUN_KEYS = ("n_envs", "n_timesteps", "policy", "normalize", "env_kwargs")
+SEVERITY_KEYS = ("severity", "severity_levels")  # either one, given on the command line, replaces both a recipe's
 
 __all__ = ["ALGO_NAMES", "ConfigError", "TIER_OF", "read_yaml"]
 
@@ -86,6 +88,26 @@ def check_env_kwargs(kwargs: dict[str, Any], env_id: str) -> None:
         HuntConfig.from_kwargs(TIER_OF[env_id], **rest)
     except (TypeError, ValueError) as exc:
         raise ConfigError(f"--env-kwargs: {exc}") from exc
+
+
+def merged_env_kwargs(recipe: Any, given: dict[str, Any], env_id: str) -> dict[str, Any]:
+    """The env keywords a run trains with: its recipe's (``env_kwargs`` in the config file, e.g. a ladder tier's
+    ``severity_levels``) under those given (``--env-kwargs``, a sweep configuration's), which win name by
+    name; a given ``severity`` or ``severity_levels`` replaces the recipe's severity setting whole. A
+    ConfigError names a recipe's bad entry."""
+    if recipe is None:
+        recipe = {}
+    if not isinstance(recipe, dict):
+        raise ConfigError(f"env_kwargs in the config must be a mapping of env keyword -> value, got {recipe!r}")
+    try:
+        check_env_kwargs(recipe, env_id)
+    except ConfigError as exc:
+        raise ConfigError(str(exc).replace("--env-kwargs: ", "the config's env_kwargs: ", 1)) from None
+    if any(k in given for k in SEVERITY_KEYS):
+        recipe = {k: v for k, v in recipe.items() if k not in SEVERITY_KEYS}
+    merged = {**recipe, **given}
+    check_env_kwargs(merged, env_id)
+    return merged
 
 
 def check_hyperparams(algo: str, hyper: dict[str, Any]) -> None:

@@ -96,9 +96,11 @@ def resolve(args: argparse.Namespace) -> tuple[dict[str, Any], Path]:
                               "would start fresh statistics under a trained policy")
         given_kwargs = getattr(args, "env_kwargs", None)
         if given_kwargs is not None:
-            from pipeline.hyperparams import parse_env_kwargs
+            from pipeline.hyperparams import merged_env_kwargs, parse_env_kwargs
 
-            if parse_env_kwargs(given_kwargs, cfg["env"]) != (cfg.get("env_kwargs") or {}):
+            recipe = (cfg.get("hyperparams") or {}).get("env_kwargs")
+            if merged_env_kwargs(recipe, parse_env_kwargs(given_kwargs, cfg["env"]), cfg["env"]) != \
+                    (cfg.get("env_kwargs") or {}):
                 raise ConfigError(f"--env-kwargs differ from the resumed run's {cfg.get('env_kwargs') or {}}")
         if args.timesteps is not None:
             cfg["timesteps"] = args.timesteps
@@ -144,7 +146,8 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
     ``checkpoint_every`` and ``eval_every`` default to 50,000 env steps, or a quarter (checkpoints) and half
     (evaluations) of a shorter run, and ``eval_episodes`` to 32, or timesteps / 2000 (at least 4) for a short
     run: a 20k-step run still leaves checkpoints, two evaluations and a curve, and is not mostly evaluation.
-    ``env_kwargs`` ("name=value" strings or a mapping) set the env's modes and are saved with the run."""
+    ``env_kwargs`` ("name=value" strings or a mapping) set the env's modes, over the recipe's own
+    (`pipeline.hyperparams.merged_env_kwargs`), and are saved with the run."""
     from envs.hunt.vector import MAX_NUM_ENVS
     from pipeline.hyperparams import (
         TIER_OF,
@@ -153,6 +156,7 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
         check_env_kwargs,
         check_hyperparams,
         load_hyperparams,
+        merged_env_kwargs,
         parse_env_kwargs,
     )
 
@@ -178,6 +182,7 @@ def run_config(algo: str, env: str, seed: int, timesteps: int | None = None, con
     if hyper["n_envs"] > MAX_NUM_ENVS:
         raise ConfigError(f"n_envs must be at most {MAX_NUM_ENVS} (one vector env's), got {hyper['n_envs']}")
     check_hyperparams(algo, hyper)
+    env_kwargs = merged_env_kwargs(hyper.get("env_kwargs"), env_kwargs, env)
     timesteps = timesteps if timesteps is not None else hyper["n_timesteps"]
     if timesteps < 1:
         raise ConfigError(f"--timesteps must be >= 1, got {timesteps}")

@@ -102,3 +102,43 @@ def test_training_takes_the_levels_and_an_evaluation_leaves_them_out(tmp_path):
     (tmp_path / "ppo-leaves.config.yaml").write_text(yaml.safe_dump(cfg))
     (spec,) = parse_agents(f"ppo={model}")
     assert spec.env_kwargs == {"obs_mode": "features"}
+
+
+def test_a_single_env_with_levels_is_the_vector_envs_env():
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+
+    n, steps = 3, 30
+    vec = HuntingVectorEnv(n, scenario="dusk", max_episode_steps=1500, severity_levels=LEVELS,
+                           **{"integrator": "rosw", "integrator_tol": 1e-4, "physics_substeps": 40})
+    singles = [gym.make("AmphibianHuntDusk-v2", severity_levels=LEVELS) for _ in range(n)]
+    obs = vec.reset(seed=7)[0]
+    for b, e in enumerate(singles):
+        o, info = e.reset(seed=7 + b)
+        np.testing.assert_array_equal(o, obs[b])
+        assert info["severity"] == vec._info(np.arange(n))["severity"][b]
+    for a in np.random.default_rng(1).uniform(-1, 1, (steps, n, 7)):
+        obs, r, te, tr, info = vec.step(a)
+        for b, e in enumerate(singles):
+            o, rb, teb, _, ib = e.step(a[b])
+            np.testing.assert_array_equal(o, obs[b])
+            assert rb == r[b] and teb == te[b] and ib["severity"] == info["severity"][b]
+
+
+def test_a_recipes_levels_train_unless_the_command_line_sets_a_severity(tmp_path):
+    from pipeline.hyperparams import merged_env_kwargs
+    from pipeline.training import run_config
+
+    cfg = run_config("ppo", "AmphibianHuntDusk-v2", 0, 1000)
+    assert cfg["env_kwargs"]["severity_levels"] == [0.0, 0.25, 0.5, 0.75, 1.0]  # configs/ppo.yaml's recipe
+    assert "env_kwargs" in cfg["hyperparams"]  # recorded with the recipe, and not an SB3 argument
+    cfg = run_config("ppo", "AmphibianHuntDusk-v2", 0, 1000, env_kwargs=["severity=1", "obs_mode=state"])
+    assert cfg["env_kwargs"] == {"severity": 1, "obs_mode": "state"}  # a given severity replaces the levels
+    assert "env_kwargs" not in run_config("ppo", "AmphibianHuntLatency-v2", 0, 1000)  # severity 1 trains best
+    assert merged_env_kwargs({"severity_levels": [0, 1]}, {"obs_mode": "state"}, "AmphibianHuntDebris-v2") == {
+        "severity_levels": [0, 1], "obs_mode": "state"}
+    with pytest.raises(ConfigError, match="the config's env_kwargs: severity_levels must be a non-empty list"):
+        merged_env_kwargs({"severity_levels": []}, {}, "AmphibianHuntDebris-v2")
+    with pytest.raises(ConfigError, match="env_kwargs in the config must be a mapping"):
+        merged_env_kwargs([1], {}, "AmphibianHuntDebris-v2")

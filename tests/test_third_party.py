@@ -66,10 +66,14 @@ def test_committed_configs_mean_the_same_in_train_py_as_in_the_zoo(algo):
     from pipeline.vec_env import make_vec_env
 
     data = yaml.safe_load((ROOT / "configs" / f"{algo}.yaml").read_text())
-    zoo_keys = {"n_envs", "n_timesteps", "policy", "normalize"}  # the Zoo's own keys; the rest go to SB3 as-is
+    from pipeline.hyperparams import check_env_kwargs
+
+    # the Zoo's own keys (env_kwargs: its gym.make keywords); the rest go to SB3 as-is
+    zoo_keys = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs"}
     sb3_args = set(inspect.signature(algo_class(algo)).parameters)
     for env_id, hyper in data.items():
         assert not set(hyper) - zoo_keys - sb3_args, env_id
+        check_env_kwargs(hyper.get("env_kwargs") or {}, env_id)  # keywords the env takes
         # nothing the Zoo would pass on uncalled (a name like `tanh`) or eval (a Python string)
         assert "activation_fn" not in (hyper.get("policy_kwargs") or {}), env_id
         assert not any(isinstance(v, str) for k, v in hyper.items() if k not in ("policy", "ent_coef")), env_id
@@ -86,31 +90,32 @@ def test_committed_configs_mean_the_same_in_train_py_as_in_the_zoo(algo):
     assert acts == ({nn.Tanh} if algo == "ppo" else {nn.ReLU})  # SB3's defaults: what `tanh` / `relu` named
 
 
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
-def test_rl_zoo_trains_on_the_committed_config(algo, tmp_path):
+@pytest.mark.parametrize("algo, env_id", [("ppo", "AmphibianHunt-v2"), ("sac", "AmphibianHunt-v2"),
+                                           ("ppo", "AmphibianHuntDusk-v2")])  # (dusk's recipe: severity_levels)
+def test_rl_zoo_trains_on_the_committed_config(algo, env_id, tmp_path):
     from stable_baselines3 import PPO, SAC
 
     steps = 512 if algo == "ppo" else 300
-    out = run_child(["-m", "rl_zoo3.train", "--algo", algo, "--env", "AmphibianHunt-v2", "--gym-packages", "envs",
+    out = run_child(["-m", "rl_zoo3.train", "--algo", algo, "--env", env_id, "--gym-packages", "envs",
                      "-conf", f"configs/{algo}.yaml", "-n", str(steps), "-f", str(tmp_path), "--seed", "0",
                      "--eval-freq", str(steps), "--eval-episodes", "1", "--device", "cpu", "--num-threads", "1",
                      "--hyperparams", *ZOO_OVERRIDES[algo]])
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
-    run = tmp_path / algo / "AmphibianHunt-v2_1"
-    model = (PPO if algo == "ppo" else SAC).load(run / "AmphibianHunt-v2.zip", device="cpu")
+    run = tmp_path / algo / f"{env_id}_1"
+    model = (PPO if algo == "ppo" else SAC).load(run / f"{env_id}.zip", device="cpu")
     assert model.num_timesteps == steps
     assert (run / "best_model.zip").is_file() and (run / "evaluations.npz").is_file()  # its evaluation ran
     # the Zoo read our file unchanged, bar the test's overrides
-    saved = dict(yaml.load((run / "AmphibianHunt-v2" / "config.yml").read_text(), Loader=yaml.UnsafeLoader))
+    saved = dict(yaml.load((run / env_id / "config.yml").read_text(), Loader=yaml.UnsafeLoader))
     saved["normalize"].pop("gamma")  # the Zoo adds the algorithm's gamma to VecNormalize's keywords
     if algo == "sac":
         saved["policy_kwargs"].pop("use_sde")  # SB3's SAC adds use_sde to the (same) policy_kwargs dict
-    expected = committed(algo)
+    expected = committed(algo, env_id)
     for pair in ZOO_OVERRIDES[algo]:
         key, value = pair.split(":")
         expected[key] = int(value)
     assert saved == expected
-    with open(run / "AmphibianHunt-v2" / "vecnormalize.pkl", "rb") as fh:
+    with open(run / env_id / "vecnormalize.pkl", "rb") as fh:
         norm = pickle.load(fh)
     assert (norm.norm_obs, norm.norm_reward) == (True, False)  # as train.py normalizes
 

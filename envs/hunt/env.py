@@ -81,6 +81,8 @@ class HuntingEnv(gym.Env):
     of `HuntConfig`, `WorldParams` or `EyeParams` by name. A range (``n_insects``, ``speed``,
     ``insect_height``) takes a (min, max) pair or one number x for the fixed range (x, x). Every value is
     checked against a physical bound at construction (docs/env.md); a bad one is a ValueError naming it.
+    A ladder tier takes ``severity`` in [0, 1], or ``severity_levels``, a list of them: each episode then
+    draws its severity from the list (`envs.hunt.levels`; ``info["severity"]``).
     ``reset(seed=...)`` takes no ``options`` (None or an empty dict; any key is a ValueError);
     ``step()`` before the first ``reset()`` raises gymnasium's ResetNeeded.
 
@@ -97,10 +99,17 @@ class HuntingEnv(gym.Env):
     def __init__(self, scenario: str = "standard", render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
-        self.config = HuntConfig.from_kwargs(scenario, **kwargs)
+        levels = kwargs.pop("severity_levels", None)
+        if levels is not None:  # each episode at a severity drawn from these (`envs.hunt.levels`)
+            from .levels import SeverityLevels
+
+            self._batch = SeverityLevels(scenario, 1, levels, **kwargs)
+            self.config = self._batch.config
+        else:
+            self.config = HuntConfig.from_kwargs(scenario, **kwargs)
+            self._batch = HuntBatch(self.config, 1)
         self.scenario = scenario
         self.render_mode = render_mode
-        self._batch = HuntBatch(self.config, 1)
         self.observation_space = self._batch.observation_space()
         self.action_space = self._batch.action_space()
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / self.config.control_dt))}
@@ -148,9 +157,10 @@ class HuntingEnv(gym.Env):
         return self._obs(), reward, terminated, False, info
 
     def _obs(self):
-        if self.config.obs_mode != "pixels":
+        if self.config.obs_mode != "pixels" and isinstance(self._batch, HuntBatch):
             return self._batch.obs[0].copy()
-        return {k: v[0] for k, v in self._batch.observations(slice(0, 1)).items()}
+        obs = self._batch.observations(slice(0, 1))
+        return {k: v[0] for k, v in obs.items()} if isinstance(obs, dict) else obs[0].copy()
 
     def _info(self) -> dict[str, Any]:
         return self._batch.info_one(0)
@@ -161,7 +171,10 @@ class HuntingEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        frame = render_frame(self._batch, 0)
+        batch = self._batch
+        if not isinstance(batch, HuntBatch):  # severity_levels: the world of this episode's level
+            batch = batch.batches[int(batch.level[0])]
+        frame = render_frame(batch, 0)
         if self.render_mode == "rgb_array":
             return frame
         if self._viewer is None:

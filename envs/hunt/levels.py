@@ -7,7 +7,8 @@ the N envs; an env lives in the batch of its episode's level and only that batch
 its level (uniform over ``levels``), then the episode exactly as a fixed-severity env at that level draws it.
 The composite quacks like a `HuntBatch` for `envs.hunt.vector.HuntingVectorEnv`: ``S`` is a gathered copy of
 each env's record, refreshed after every reset and step (so, unlike a plain batch's, it is not the array the
-kernel steps: the oracle needs a fixed severity). ``HuntingVectorEnv(..., severity_levels=[0, 0.5, 1])``;
+kernel steps: the oracle needs a fixed severity). ``HuntingVectorEnv(..., severity_levels=[0, 0.5, 1])``,
+``gym.make(id, severity_levels=...)`` (a `HuntingEnv`: what the RL Zoo builds from a recipe's ``env_kwargs``);
 ``train.py --env-kwargs severity_levels=[0,0.25,0.5,0.75,1]``.
 """
 
@@ -88,6 +89,22 @@ class SeverityLevels:
 
     def terminated(self) -> np.ndarray:
         return HuntBatch.terminated(self)
+
+    @property
+    def stats(self) -> np.ndarray:
+        return self.S["stats"]
+
+    @property
+    def rew(self) -> np.ndarray:
+        return self.S["rew"]
+
+    def result_one(self, b: int) -> tuple[float, bool, dict[str, float | int | bool]]:
+        """`HuntBatch.result_one` (the single env's step), with the episode's ``severity``."""
+        reward, terminated, info = HuntBatch.result_one(self, b)
+        info["severity"] = float(self.levels[self.level[b]])
+        return reward, terminated, info
+
+    info_one = HuntBatch.info_one
 
     def observations(self, idx: slice | np.ndarray = slice(None)):
         rows = np.atleast_1d(np.arange(self.n)[idx])
