@@ -214,3 +214,66 @@ def test_erratic_flight_without_noise_relaxes_exactly_and_needs_a_generator():
 def test_erratic_flight_parameters_are_checked(field, value, match):
     with pytest.raises(ValueError, match=match):
         WorldParams(**{field: value})
+
+
+def test_a_catch_with_a_stick_speed_needs_a_head_on_impact():
+    from envs.world.insects import capture_segment, impact_speed
+
+    pos, vel = np.array([[0.0, 0.0, 0.1]]), np.zeros((1, 3))
+    # a tip through the insect's centre in 10 ms (2 m/s), the same path in 100 ms (0.2 m/s), and a fast pass
+    # at 9 mm of the centre, inside the 10 mm capture sphere but nearly tangent to it
+    fast, slow = (0.0, 0.01), (0.0, 0.1)
+    head_on = (np.array([0.0, 0.0, 0.09]), np.array([0.0, 0.0, 0.11]))
+    glancing = (np.array([0.009, 0.0, 0.09]), np.array([0.009, 0.0, 0.11]))
+    assert impact_speed(vel[0], *fast, *head_on, 0.0, 0.01) == pytest.approx(2.0)
+    assert impact_speed(vel[0], *fast, *glancing, 0.009, 0.01) == pytest.approx(2.0 * np.sqrt(1 - 0.81))
+    for (t, path), stick, caught in (((fast, head_on), 1.0, True), ((slow, head_on), 1.0, False),
+                                     ((fast, glancing), 1.0, False), ((slow, head_on), 0.0, True),
+                                     ((fast, glancing), 0.0, True)):
+        alive, marks = np.ones(1, dtype=bool), np.zeros(1, dtype=bool)
+        assert capture_segment(pos, vel, alive, *t, *path, 0.01, stick, 0.0, np.zeros(1), marks) == int(caught)
+        assert alive[0] != caught and marks[0] == caught
+    # the insect's own velocity counts: one flying with the tip at 2 m/s is not struck at all
+    alive = np.ones(1, dtype=bool)
+    assert capture_segment(pos, np.array([[0.0, 0.0, 2.0]]), alive, *fast, *head_on, 0.01, 1.0, 0.0, np.zeros(1),
+                           np.zeros(1, dtype=bool)) == 0
+
+
+def test_with_a_stick_time_the_tip_must_stay_on_the_insect_it_struck():
+    from envs.world.insects import capture_segment
+
+    pos, vel, r = np.array([[0.0, 0.0, 0.1]]), np.zeros((1, 3)), 0.01
+    strike = (0.0, 0.005, np.array([0.0, 0.0, 0.09]), np.array([0.0, 0.0, 0.1]))  # 2 m/s onto the centre
+    on = np.array([0.0, 0.0, 0.1])
+    for after, caught in (([(on, 0.005)] * 4, True),  # it stays 20 ms on the insect: held
+                          ([(on, 0.005)] * 2, False),  # 10 ms, then nothing more yet: still held, not caught
+                          ([(np.array([0.0, 0.0, 0.115]), 0.005)] * 4, False)):
+        alive, marks, bond = np.ones(1, dtype=bool), np.zeros(1, dtype=bool), np.zeros(1)
+        assert capture_segment(pos, vel, alive, *strike, r, 1.0, 0.02, bond, marks) == 0 and bond[0] > 0
+        t, tip = strike[1], strike[3]
+        for nxt, dt in after:
+            capture_segment(pos, vel, alive, t, t + dt, tip, nxt, r, 1.0, 0.02, bond, marks)
+            t, tip = t + dt, nxt
+        assert marks[0] == caught and alive[0] != caught
+    # the third: it went on through and out (15 mm past the centre), so the bond broke
+    assert bond[0] == 0.0
+
+
+def test_a_stick_speed_past_any_strike_leaves_every_insect_free():
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from pipeline.agent_specs import make_agent, parse_agents
+
+    caught = {}
+    for stick in (0.0, 10.0):
+        env = gym.make_vec("AmphibianHuntEasy-v2", num_envs=8, vectorization_mode="vector_entry_point",
+                           autoreset_mode=gym.vector.AutoresetMode.DISABLED, stick_speed=stick)
+        agent = make_agent(parse_agents("oracle")[0], env, 0, "AmphibianHuntEasy-v2")
+        obs, _ = env.reset(seed=0)
+        for _ in range(500):  # easy's time limit; each env's one episode
+            obs, _, _, _, info = env.step(agent.predict(obs)[0])
+        caught[stick] = int(info["captures"].sum())
+    assert caught[0.0] >= 7 and caught[10.0] == 0
+    with pytest.raises(ValueError, match="stick_speed must be in"):
+        gym.make("AmphibianHuntEasy-v2", stick_speed=-1.0)

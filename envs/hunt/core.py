@@ -58,6 +58,8 @@ PARAMS = np.dtype([
     ("arena_half_width", "f8"), ("insect_height_lo", "f8"), ("insect_height_hi", "f8"), ("leave", "?"),
     ("flight", FLIGHT),  # what `envs.world.insects.move_one` reads
     ("capture_radius", "f8"), ("velocity_scale", "f8"),  # m/s: insect velocity -> state observation
+    ("stick_speed", "f8"),  # m/s: the impact a catch needs (`WorldParams.stick_speed`; 0: any touch)
+    ("stick_time", "f8"),  # s: the contact a catch needs after it (`WorldParams.stick_time`; 0: none)
     ("strike_threshold", "f8"),
     *[(w, "f8") for w in REWARD_WEIGHTS], ("gamma", "f8"),  # P.w_capture, ...: the reward terms' weights
     ("sparse", "?"), ("obs_mode", "i8"), ("water", "?"),
@@ -134,6 +136,7 @@ def state_dtype(K: int, frames: int = 0) -> np.dtype:
         ("debris", "u1", (K,)), ("debris_taken", "i8"),
         ("stats", STATS_RECORD), ("physics", PHYSICS_RECORD),
         ("alarm", "f8", (K,)), ("flee", "f8", (K, 3)),  # evasion (`envs.world.insects.evade_one`)
+        ("bond", "f8", (K,)),  # s each struck insect has been held (`capture_segment`'s stick_time; 0: none)
         ("wave", "f8", (N_WAVES, 4)),  # a wavy surface's waves this episode (`envs.world.surface.spawn_waves`)
         # its leaves, the first P.n_leaves slots (`envs.world.leaves.spawn_leaves`)
         ("leaf", "f8", (MAX_LEAVES, 2)), ("leaf_drift", "f8", (2,)),
@@ -443,13 +446,14 @@ def _tip_at(q, h, frac, body, work, scratch, out):
 
 
 @numba.njit(cache=True)
-def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
+def _hunt_physics(env, tau, t_start, duration, P, body, scratch, bond):
     """Integrate the env's (q, qd) for ``duration`` s from t_start (s into the control period) with tau held,
     in integrator steps (RK4: of at most control_dt / physics_substeps; ROSW: error-controlled, the first
     from work.meta[2], the size the env's last interval found for its first), and catch along the way: every
     step's tip path (its Hermite dense output, in straight pieces of at most PATH_PIECE) is checked against
     the insects flying at pos + vel t; the caught ones are marked in scratch.caught (and the floating debris
-    it touches, taken, in scratch.taken). Returns (status, captures, debris taken)."""
+    it touches, taken, in scratch.taken; ``bond``, the state's, holds the insects struck and not yet caught
+    with a `stick_time`). Returns (status, captures, debris taken)."""
     q, qd, pos, vel, alive, debris = env.q, env.qd, env.pos, env.vel, env.alive, env.debris
     work, caught, spat, T = scratch.work, scratch.caught, scratch.taken, scratch.T
     lures = P.n_debris > 0
@@ -460,6 +464,7 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
     work.meta[1] = work.meta[2]  # ROSW: the first step the last interval's start found
     water = P.water
     radius = P.capture_radius
+    stick, hold = P.stick_speed, P.stick_time
     t = 0.0
     n = 0
     n_taken = 0
@@ -496,9 +501,9 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch):
             else:
                 _tip_at(q, taken, j / pieces, body, work, scratch, tip_b)
             tb = t_start + t + taken * j / pieces
-            n += capture_segment(pos, vel, alive, ta, tb, tip_a, tip_b, radius, caught)
+            n += capture_segment(pos, vel, alive, ta, tb, tip_a, tip_b, radius, stick, hold, bond, caught)
             if lures:  # the sticky tip takes floating debris too (for nothing)
-                n_taken += capture_segment(pos, vel, debris, ta, tb, tip_a, tip_b, radius, spat)
+                n_taken += capture_segment(pos, vel, debris, ta, tb, tip_a, tip_b, radius, stick, hold, bond, spat)
             ta = tb
             for i in range(3):
                 tip_a[i] = tip_b[i]
@@ -557,7 +562,7 @@ def _drive(s, env, action, P, lim, body, scratch):
                 for i in range(N):
                     tau_phys[i] = tau[i] + s.tau_water[i]
             q_old[:] = q
-            status, got, took = _hunt_physics(env, tau_phys, j * dt / n_loop, dt / n_loop, P, body, scratch)
+            status, got, took = _hunt_physics(env, tau_phys, j * dt / n_loop, dt / n_loop, P, body, scratch, s.bond)
             if status != CK.OK:
                 return status, n_caught, n_taken, e_step
             n_caught += got
@@ -570,7 +575,7 @@ def _drive(s, env, action, P, lim, body, scratch):
             tau[i] = min(max(action[i], -1.0), 1.0) * tlim[i]
             if P.current:
                 tau_phys[i] = tau[i] + s.tau_water[i]
-        status, n_caught, n_taken = _hunt_physics(env, tau_phys, 0.0, dt, P, body, scratch)
+        status, n_caught, n_taken = _hunt_physics(env, tau_phys, 0.0, dt, P, body, scratch, s.bond)
         if status != CK.OK:
             return status, n_caught, n_taken, e_step
         for i in range(N):

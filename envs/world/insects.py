@@ -240,13 +240,51 @@ def closest_on_segment(pos, vel, t0, t1, tip0, tip1):
 
 
 @numba.njit(cache=True)
-def capture_segment(pos, vel, alive, t0, t1, tip0, tip1, radius, caught):
+def impact_speed(vel, t0, t1, tip0, tip1, d, radius):
+    """The tip's speed into an insect (flying at ``vel``) that a straight tip segment from t0 to t1 passes at
+    closest distance ``d`` <= ``radius``: the relative speed's component along the line of centres where the
+    tip first reaches the capture sphere, |v| sqrt(1 - (d / radius)^2) (a head-on hit keeps all of it, a
+    glancing touch at the sphere's edge none)."""
+    span = t1 - t0
+    if span <= 0.0:
+        return 0.0
+    vx = (tip1[0] - tip0[0]) / span - vel[0]
+    vy = (tip1[1] - tip0[1]) / span - vel[1]
+    vz = (tip1[2] - tip0[2]) / span - vel[2]
+    return math.sqrt(vx * vx + vy * vy + vz * vz) * math.sqrt(max(0.0, 1.0 - (d / radius) ** 2))
+
+
+@numba.njit(cache=True)
+def capture_segment(pos, vel, alive, t0, t1, tip0, tip1, radius, stick_speed, stick_time, bond, caught):
     """One env: remove the live insects (at ``pos + vel t``) that a straight tip segment from t0 to t1
-    brings within ``radius``, marking them in ``caught``. Returns how many. The env calls it on every
-    piece of the integrated tip path."""
+    catches, marking them in ``caught``. Returns how many. The env calls it on every piece of the integrated
+    tip path. A touch is the segment bringing an insect within ``radius``; with ``stick_speed`` > 0 only a
+    touch at an `impact_speed` of at least that counts (the sticky tier: a slow brush or a glancing touch
+    does not hold). With ``stick_time`` > 0 a touch that counts starts a bond (``bond[k]``, s held, kept
+    between calls; 0: none) and the insect is caught once the tip has stayed within ``radius`` of it for
+    ``stick_time``; a tip that leaves it sooner breaks the bond and the insect flies on."""
     n = 0
     for k in range(pos.shape[0]):
-        if alive[k] and closest_on_segment(pos[k], vel[k], t0, t1, tip0, tip1) <= radius:
+        if not alive[k]:
+            continue
+        if bond[k] > 0.0:  # struck: held while the segment ends within reach of it
+            dx = pos[k, 0] + vel[k, 0] * t1 - tip1[0]
+            dy = pos[k, 1] + vel[k, 1] * t1 - tip1[1]
+            dz = pos[k, 2] + vel[k, 2] * t1 - tip1[2]
+            if dx * dx + dy * dy + dz * dz > radius * radius:
+                bond[k] = 0.0
+                continue
+            bond[k] += t1 - t0
+            held = bond[k] >= stick_time
+        else:
+            d = closest_on_segment(pos[k], vel[k], t0, t1, tip0, tip1)
+            held = d <= radius and (stick_speed <= 0.0
+                                    or impact_speed(vel[k], t0, t1, tip0, tip1, d, radius) >= stick_speed)
+            if held and stick_time > 0.0:
+                bond[k] = max(t1 - t0, 1e-12)  # the bond starts (counted from this piece)
+                held = False
+        if held:
+            bond[k] = 0.0
             alive[k] = False
             caught[k] = True
             n += 1

@@ -38,6 +38,8 @@ MAX_ARENA = 10.0  # m, arena_half_width and body_margin: a pond; the body (0.5 m
 MAX_DEPTH = 10.0  # m, deepest body_depth: a pond
 MAX_N_WATER = 2.0  # refractive index: no clear liquid exceeds about 1.8
 MAX_RADIUS = 0.05  # m, capture_radius and insect_radius: a 10 cm insect, a tongue pad 10 cm across
+MAX_STICK_SPEED = 10.0  # m/s: past any tongue's strike (the creature's reaches about 2.5 m/s)
+MAX_STICK_TIME = 0.5  # s: 25 control periods; a frog's whole pull-in lasts up to about 1 s
 MAX_INSECT_SLOTS = 64  # max_insects: the features observation has 9 values per slot
 MAX_BASELINE = 0.1  # m between the eyes: a frog's are 1-3 cm apart, the default body is 5.7 cm across
 MAX_RESOLUTION = 4096  # px across the eyes' sensor
@@ -207,6 +209,11 @@ class WorldParams:
     debris_drift: float = 0.05  # m/s: the surface drift that carries them (the floating leaves')
     boundary: str = "bounce"  # "bounce" off the arena walls, or "leave" (the insect is lost)
     capture_radius: float = 0.01  # m, tongue tip to insect centre for a catch (assumption 4)
+    # the tongue's adhesion needs an impact and a contact (`envs.world.insects.capture_segment`; both 0: any
+    # touch catches, assumption 4): the tip must reach the capture sphere moving into the insect at
+    # >= stick_speed (`impact_speed`), then stay within it for stick_time
+    stick_speed: float = 0.0  # m/s
+    stick_time: float = 0.0  # s
     insect_radius: float = 0.004  # m, body radius of an insect (sets its blob size in the images)
 
     def __post_init__(self) -> None:
@@ -216,7 +223,8 @@ class WorldParams:
                      "evade_closing", "evade_latency", "evade_speed", "evade_time", "wave_slope",
                      "leaf_cover", "leaf_radius", "leaf_drift", "canopy_cover", "canopy_radius",
                      "canopy_height", "large_fraction", "large_value", "large_speed", "current_surge",
-                     "current_swing", "current_period", "current_eddies", "debris_height", "debris_drift"):
+                     "current_swing", "current_period", "current_eddies", "debris_height", "debris_drift",
+                     "stick_speed", "stick_time"):
             v = getattr(self, name)
             _check(n, name, _is_real(v), v, "must be a finite number")
         _check(n, "n_water", 1.0 <= self.n_water <= MAX_N_WATER, self.n_water,
@@ -303,6 +311,12 @@ class WorldParams:
         _check(n, "n_debris", _is_int(self.n_debris) and 0 <= self.n_debris <= free, self.n_debris,
                f"must be an integer in [0, {free}] (the insect slots past n_insects' maximum {self.n_insects[1]}, "
                f"of max_insects = {self.max_insects}, hold the debris)")
+        _check(n, "stick_speed", 0 <= self.stick_speed <= MAX_STICK_SPEED, self.stick_speed,
+               f"must be in [0, {MAX_STICK_SPEED:g}] m/s (the impact a catch needs; frogs' tongues strike at "
+               f"a few m/s)")
+        _check(n, "stick_time", 0 <= self.stick_time <= MAX_STICK_TIME, self.stick_time,
+               f"must be in [0, {MAX_STICK_TIME:g}] s (the contact a catch needs after its impact; frogs' "
+               f"tongues hold prey for tens of ms before they pull)")
         _check(n, "debris_drift", 0 <= self.debris_drift <= 1.0, self.debris_drift,
                "must be in [0, 1] m/s (a surface drift: a few % of the wind speed)")
         if self.debris:  # (inert without debris, whatever the insects' heights)
