@@ -5,8 +5,9 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
 # `make run`: PPO on AmphibianHunt-v2, the standard tier (TIMESTEPS env steps), then its evaluation against the
-# servo, random and the committed v2 reference model on 200 held-out episodes: 2 min 32 s to 3 min 40 s on 2
-# cores over 5 training seeds (2026-12-25, results/make_run.json, benchmarks/make_run_seeds.py).
+# servo, random and the committed v2 reference model on 200 held-out episodes: 2 min 28 s the first time, 1 min
+# 58 s to 2 min 6 s after (their rows cached) on 2 cores over 5 training seeds (2026-12-25, results/make_run.json,
+# benchmarks/make_run_seeds.py).
 TIMESTEPS ?= 800000
 EPISODES ?= 200
 RUN_DIR ?= runs/make-run

@@ -98,7 +98,8 @@ def test_the_long_soak_cases_are_whole_and_finite():
 
 
 def _make_run_line() -> str:
-    """README's `make run` sentence as `benchmarks/make_run_seeds.py`'s results file gives it."""
+    """README's `make run` sentence as `benchmarks/make_run_seeds.py`'s results file gives it: the first seed
+    evaluated every row (a fresh clone's first `make run`), the later ones took the references' from the cache."""
     r = json.loads((ROOT / "results" / "make_run.json").read_text())
     seeds = r["seeds"]
 
@@ -109,11 +110,16 @@ def _make_run_line() -> str:
     def minutes(s):
         return f"{int(s // 60)} min {round(s % 60):d} s"
 
-    walls = [c["wall_s"] for c in seeds]
+    first, later = seeds[0], seeds[1:]
+    assert first["rows_evaluated"] == first["rows"] and all(c["rows_evaluated"] == 1 for c in later)
+    walls = [c["wall_s"] for c in later]
     rates = [c["profile"]["env_steps_per_s"] for c in seeds]
     within = sum(c["within"] for c in seeds)
-    return (f"`make run` took {minutes(min(walls))} to {minutes(max(walls))} on 2 cores over {len(seeds)} training "
-            f"seeds ({r['machine'].split(',')[0]}, {r['date']}, `results/make_run.json`): PPO at "
+    return (f"`make run` took {minutes(first['wall_s'])} the first time and {minutes(min(walls))} to "
+            f"{minutes(max(walls))} each time after (the servo's, random's and the reference model's rows then "
+            f"come from the evaluation cache), on 2 cores over {len(seeds)} training seeds in a row "
+            f"({r['machine'].split(',')[0]}, {r['date']}, `results/make_run.json`; numba's kernels already "
+            f"compiled, which the very first call does in about 100 s): PPO at "
             f"{span(rates, lambda x: f'{x / 1e3:.1f}k')} env steps/s caught "
             f"{span([c['ppo_capture_rate'] for c in seeds], lambda x: f'{x:.3f}')}, the servo "
             f"{seeds[0]['servo_capture_rate']:.3f}; {within} of {len(seeds)} seeds within {r['within']} of it.")
