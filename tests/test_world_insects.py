@@ -217,7 +217,7 @@ def test_erratic_flight_parameters_are_checked(field, value, match):
 
 
 def test_a_catch_with_a_stick_speed_needs_a_head_on_impact():
-    from envs.world.insects import capture_segment, impact_speed
+    from envs.world.insects import Adhesion, capture_segment, impact_speed
 
     pos, vel = np.array([[0.0, 0.0, 0.1]]), np.zeros((1, 3))
     # a tip through the insect's centre in 10 ms (2 m/s), the same path in 100 ms (0.2 m/s), and a fast pass
@@ -231,16 +231,17 @@ def test_a_catch_with_a_stick_speed_needs_a_head_on_impact():
                                      ((fast, glancing), 1.0, False), ((slow, head_on), 0.0, True),
                                      ((fast, glancing), 0.0, True)):
         alive, marks = np.ones(1, dtype=bool), np.zeros(1, dtype=bool)
-        assert capture_segment(pos, vel, alive, *t, *path, 0.01, stick, 0.0, np.zeros(1), marks) == int(caught)
+        got = capture_segment(pos, vel, alive, *t, *path, Adhesion(0.01, stick, 0.0), np.zeros(1), marks)
+        assert got == int(caught)
         assert alive[0] != caught and marks[0] == caught
     # the insect's own velocity counts: one flying with the tip at 2 m/s is not struck at all
     alive = np.ones(1, dtype=bool)
-    assert capture_segment(pos, np.array([[0.0, 0.0, 2.0]]), alive, *fast, *head_on, 0.01, 1.0, 0.0, np.zeros(1),
-                           np.zeros(1, dtype=bool)) == 0
+    assert capture_segment(pos, np.array([[0.0, 0.0, 2.0]]), alive, *fast, *head_on, Adhesion(0.01, 1.0, 0.0),
+                           np.zeros(1), np.zeros(1, dtype=bool)) == 0
 
 
 def test_with_a_stick_time_the_tip_must_stay_on_the_insect_it_struck():
-    from envs.world.insects import capture_segment
+    from envs.world.insects import Adhesion, capture_segment
 
     pos, vel, r = np.array([[0.0, 0.0, 0.1]]), np.zeros((1, 3)), 0.01
     strike = (0.0, 0.005, np.array([0.0, 0.0, 0.09]), np.array([0.0, 0.0, 0.1]))  # 2 m/s onto the centre
@@ -249,10 +250,10 @@ def test_with_a_stick_time_the_tip_must_stay_on_the_insect_it_struck():
                           ([(on, 0.005)] * 2, False),  # 10 ms, then nothing more yet: still held, not caught
                           ([(np.array([0.0, 0.0, 0.115]), 0.005)] * 4, False)):
         alive, marks, bond = np.ones(1, dtype=bool), np.zeros(1, dtype=bool), np.zeros(1)
-        assert capture_segment(pos, vel, alive, *strike, r, 1.0, 0.02, bond, marks) == 0 and bond[0] > 0
+        assert capture_segment(pos, vel, alive, *strike, Adhesion(r, 1.0, 0.02), bond, marks) == 0 and bond[0] > 0
         t, tip = strike[1], strike[3]
         for nxt, dt in after:
-            capture_segment(pos, vel, alive, t, t + dt, tip, nxt, r, 1.0, 0.02, bond, marks)
+            capture_segment(pos, vel, alive, t, t + dt, tip, nxt, Adhesion(r, 1.0, 0.02), bond, marks)
             t, tip = t + dt, nxt
         assert marks[0] == caught and alive[0] != caught
     # the third: it went on through and out (15 mm past the centre), so the bond broke

@@ -27,7 +27,16 @@ from envs.creature import _generated as gen
 from envs.creature import kernels as CK
 from envs.world.current import CURRENT_ROWS, current_now
 from envs.world.debris import drift_debris
-from envs.world.insects import EVADE_NOISE, FLIGHT, Insects, capture_segment, evade_one, flight_record, move_one
+from envs.world.insects import (
+    EVADE_NOISE,
+    FLIGHT,
+    Adhesion,
+    Insects,
+    capture_segment,
+    evade_one,
+    flight_record,
+    move_one,
+)
 from envs.world.leaves import leaves_now
 from envs.world.measure import EYE_RECORD, EyeSight, Scene, Sight, eye_record, flow_one, measure_eyes_one, measure_one
 from envs.world.optics import place_eyes, stereo_point
@@ -463,8 +472,7 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch, bond):
     work.meta[0] = 0.0
     work.meta[1] = work.meta[2]  # ROSW: the first step the last interval's start found
     water = P.water
-    radius = P.capture_radius
-    stick, hold = P.stick_speed, P.stick_time
+    grip = Adhesion(P.capture_radius, P.stick_speed, P.stick_time)
     t = 0.0
     n = 0
     n_taken = 0
@@ -501,9 +509,9 @@ def _hunt_physics(env, tau, t_start, duration, P, body, scratch, bond):
             else:
                 _tip_at(q, taken, j / pieces, body, work, scratch, tip_b)
             tb = t_start + t + taken * j / pieces
-            n += capture_segment(pos, vel, alive, ta, tb, tip_a, tip_b, radius, stick, hold, bond, caught)
+            n += capture_segment(pos, vel, alive, ta, tb, tip_a, tip_b, grip, bond, caught)
             if lures:  # the sticky tip takes floating debris too (for nothing)
-                n_taken += capture_segment(pos, vel, debris, ta, tb, tip_a, tip_b, radius, stick, hold, bond, spat)
+                n_taken += capture_segment(pos, vel, debris, ta, tb, tip_a, tip_b, grip, bond, spat)
             ta = tb
             for i in range(3):
                 tip_a[i] = tip_b[i]

@@ -80,6 +80,14 @@ class Insects(NamedTuple):
     lost: np.ndarray  # (K,) bool, out: the insects that left during the step
 
 
+class Adhesion(NamedTuple):
+    """What a touch of the tongue tip must be to catch (`capture_segment`; `WorldParams` names each)."""
+
+    radius: float  # m: the tip within this of the insect's centre (capture_radius)
+    stick_speed: float  # m/s: the impact it must strike with (0: any touch)
+    stick_time: float  # s: how long it must then stay (0: caught at the touch)
+
+
 class InsectState(NamedTuple):
     pos: np.ndarray  # (B, K, 3) m
     vel: np.ndarray  # (B, K, 3) m/s
@@ -255,14 +263,15 @@ def impact_speed(vel, t0, t1, tip0, tip1, d, radius):
 
 
 @numba.njit(cache=True)
-def capture_segment(pos, vel, alive, t0, t1, tip0, tip1, radius, stick_speed, stick_time, bond, caught):
+def capture_segment(pos, vel, alive, t0, t1, tip0, tip1, grip, bond, caught):
     """One env: remove the live insects (at ``pos + vel t``) that a straight tip segment from t0 to t1
     catches, marking them in ``caught``. Returns how many. The env calls it on every piece of the integrated
-    tip path. A touch is the segment bringing an insect within ``radius``; with ``stick_speed`` > 0 only a
-    touch at an `impact_speed` of at least that counts (the sticky tier: a slow brush or a glancing touch
-    does not hold). With ``stick_time`` > 0 a touch that counts starts a bond (``bond[k]``, s held, kept
-    between calls; 0: none) and the insect is caught once the tip has stayed within ``radius`` of it for
+    tip path. ``grip``, an `Adhesion`: a touch is the segment bringing an insect within ``radius``; with
+    ``stick_speed`` > 0 only a touch at an `impact_speed` of at least that counts (a slow brush or a glancing
+    touch does not hold). With ``stick_time`` > 0 a touch that counts starts a bond (``bond[k]``, s held,
+    kept between calls; 0: none) and the insect is caught once the tip has stayed within ``radius`` of it for
     ``stick_time``; a tip that leaves it sooner breaks the bond and the insect flies on."""
+    radius, stick_speed, stick_time = grip.radius, grip.stick_speed, grip.stick_time
     n = 0
     for k in range(pos.shape[0]):
         if not alive[k]:
