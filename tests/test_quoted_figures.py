@@ -63,10 +63,17 @@ def test_the_evaluation_kill_figures_are_kill_evaluate_json():
             f"{r['mixed']} a mix") in doc
 
 
+def _soak_sections() -> tuple[str, str]:
+    """docs/reliability.md's soak section before its long soak, and the long soak's."""
+    doc = _doc("reliability.md")
+    soak = doc[doc.index("## Soak"):doc.index("## Kills")]
+    return soak.split("### The long soak")[0], soak.split("### The long soak")[1]
+
+
 def test_the_soak_table_is_soak_json():
     cases = json.loads((ROOT / "results" / "soak.json").read_text())["cases"]
-    rows = re.findall(r"^\| (\w+) \| (random|bang) \| ([\d,]+) \| ([\d,]+) \| ([\d.]+) MB \| ([\d.]+) % \|", _doc(
-        "reliability.md"), re.M)
+    rows = re.findall(r"^\| (\w+) \| (random|bang) \| ([\d,]+) \| ([\d,]+) \| ([\d.]+) MB \| ([\d.]+) % \|",
+                      _soak_sections()[0], re.M)
     assert len(rows) == len(cases)
     for (tier, policy, steps, episodes, rss, growth), c in zip(rows, cases, strict=True):
         assert (tier, policy) == (c["tier"], c["policy"]) and c["finite"]
@@ -89,12 +96,32 @@ def test_the_stall_figures_are_stall_rate_json():
            f"{canopy['evaluations_per_env_step']:.1f})" in doc
 
 
-def test_the_long_soak_cases_are_whole_and_finite():
+def test_the_long_soak_is_every_case_whole_finite_flat_and_steady_and_its_table():
+    import sys
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import soak
+
     long = json.loads((ROOT / "results" / "soak_long.json").read_text())
-    assert long["steps_per_case"] == 10**7 and long["cases"]
-    for c in long["cases"]:
-        assert c["finite"] and c["env_steps"] >= 10**7 and c["rss_growth"] < 0.01
-        assert len(c["cpu_us_per_step_by_tenth"]) == 10 and c["steady"] in (True, False)
+    assert long["steps_per_case"] == 10**7
+    cases = long["cases"]
+    assert sorted((c["tier"], c["policy"]) for c in cases) == sorted(
+        (t, p) for t in soak.TIERS for p in soak.POLICIES)  # every tier under both policies
+    for c in cases:
+        assert c["finite"] and c["env_steps"] >= 10**7 and c["protocol"] == soak.PROTOCOL
+        assert c["rss_growth"] < 0.01 and c["steady"] is True
+        assert len(c["cpu_us_per_step_by_tenth"]) == 10 == len(c["rss_mb_by_tenth"])
+    rows = re.findall(r"^\| (\w+) \| (random|bang) \| ([\d,]+) \| ([\d,]+) \| ([\d.]+) MB \| ([\d.]+) % \| "
+                      r"([\d.]+) µs \| ([\d.]+) µs \| ([\d.]+) µs \| (yes|no) \|", _soak_sections()[1], re.M)
+    assert len(rows) == len(cases)
+    for (tier, policy, steps, episodes, rss, growth, first, last, dearest, steady), c in zip(rows, cases, strict=True):
+        us = c["cpu_us_per_step_by_tenth"]
+        assert (tier, policy, _number(steps), _number(episodes)) == (c["tier"], c["policy"], c["env_steps"],
+                                                                      c["episodes"])
+        assert (float(rss), float(growth)) == (round(c["rss_after_warmup_mb"], 1), round(100 * c["rss_growth"], 2))
+        assert (float(first), float(last), float(dearest)) == (round(us[0], 1), round(us[-1], 1),
+                                                               round(max(us[:-1]), 1))
+        assert (steady == "yes") == c["steady"]
 
 
 def _make_run_line() -> str:
