@@ -85,6 +85,13 @@ def evaluate_sweep_cli(args: argparse.Namespace) -> int:
     return 0
 
 
+def eval_cache_dir(args: argparse.Namespace) -> Path | None:
+    """The evaluation cache --benchmark and --agents read and fill: --eval-cache, the default, or none."""
+    from pipeline.eval_cache import DEFAULT_DIR
+
+    return None if args.no_eval_cache else Path(args.eval_cache or DEFAULT_DIR)
+
+
 def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
     from agents.errors import ConfigError
     from pipeline.benchmark import build_results, write_results
@@ -109,12 +116,9 @@ def evaluate_benchmark_cli(args: argparse.Namespace) -> int:
         raise ConfigError(f"--robustness-episodes must be in [1, {MAX_NUM_ENVS}], got {args.robustness_episodes}")
     if args.robustness_runs is not None and args.robustness_runs < 1:
         raise ConfigError(f"--robustness-runs must be >= 1, got {args.robustness_runs}")
-    from pipeline.eval_cache import DEFAULT_DIR
-
-    cache = None if args.no_eval_cache else Path(args.eval_cache or DEFAULT_DIR)
     results = build_results(dirs, args.episodes, args.seed, severities=severities,
                             robustness_episodes=robustness_episodes, robustness_runs=args.robustness_runs,
-                            cache_dir=cache, records_dir=records)
+                            cache_dir=eval_cache_dir(args), records_dir=records)
     from pipeline.benchmark import write_run_records
 
     written = write_run_records(results, records)  # first: nothing after this can lose a finished run
@@ -248,9 +252,9 @@ def main(argv: list[str] | None = None) -> int:
         env_kwargs = parse_env_kwargs(args.env_kwargs, env_ids[0])
         for e in env_ids[1:]:  # the same settings must fit every env evaluated
             check_env_kwargs(env_kwargs, e)
-        from pipeline.eval_cache import DEFAULT_DIR, evaluate_cached
+        from pipeline.eval_cache import evaluate_cached
 
-        cache = None if args.no_eval_cache else Path(args.eval_cache or DEFAULT_DIR)
+        cache = eval_cache_dir(args)
         rows = [evaluate_cached(s, e, episodes, seed, env_kwargs, cache_dir=cache, progress=not args.no_progress)
                 for e in env_ids for s in specs]
         out.mkdir(parents=True, exist_ok=True)

@@ -3,11 +3,10 @@
 An episode's capture rate is caught / spawned insects; a row averages it over episodes with a 95% bootstrap
 interval. Each agent plays the first episode of N envs seeded seed, seed+1, ... on the native vector env, so
 every agent meets the same insects, and a given seed gives the same report; an env whose episode ended is not
-stepped again. Each row also carries the
-reachability bound of those episodes (`envs.world.ceiling`: the fraction of their insects any agent could
-catch) and its normalized capture rate, capture rate / bound, with a paired bootstrap interval. The agents
-it plays are `pipeline.agent_specs`', the bounds `pipeline.bounds`', the reports of its rows
-`pipeline.report`'s.
+stepped again. Each row also carries the reachability bound of those episodes (`envs.world.ceiling`: the
+fraction of their insects any agent could catch) and its normalized capture rate, capture rate / bound, with
+a paired bootstrap interval. The agents it plays are `pipeline.agent_specs`', the bounds `pipeline.bounds`',
+the reports of its rows `pipeline.report`'s.
 """
 
 from __future__ import annotations
